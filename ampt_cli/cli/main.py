@@ -1,0 +1,30 @@
+"""The typer application object, global options and error handling."""
+
+from __future__ import annotations
+
+import typer
+
+from ampt_cli import __version__
+
+__all__ = ["app"]
+
+app = typer.Typer(
+    name="ampt",
+    help="Certify the pose and assembly mode of a parallel robot from its encoder and torque logs.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"ampt {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Show the version and exit."),
+) -> None:
+    """Certify the pose and assembly mode of a parallel robot from its logs."""

@@ -1,0 +1,139 @@
+"""Typed configuration objects (what a validated TOML file becomes).
+
+Every quantity a user sets lives here.  Intervals are kept as ``(lo, hi)``
+float pairs that already *enclose* the decimal text of the file (see
+``ampt_cli.interval.constants.enclose_decimal``); point values that feed
+interval computations (dynamic parameters, tau_max, sample time) are kept the
+same way, so the tracker never uses the nearest double of ``0.118`` as if it
+were exact.  The layout of the TOML file is documented in
+``docs/configuration.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = [
+    "Bounds",
+    "RobotSettings",
+    "EncoderSettings",
+    "SamplingSettings",
+    "UncertaintySettings",
+    "InitialSettings",
+    "TrackerSettings",
+    "LogSettings",
+    "Config",
+]
+
+Bounds = tuple[float, float]
+"""An enclosure ``(lo, hi)`` with ``lo <= hi`` (outward-rounded from the text)."""
+
+
+@dataclass(frozen=True)
+class RobotSettings:
+    """``[robot]``: which model and its parameters.
+
+    ``geometry`` maps parameter names of the model (five-bar: l11, l21, l12,
+    l22, d, delta1, delta2) to their interval (Table I).  ``nominal`` maps the
+    same names to the enclosure of the nominal value (Table I, brackets).
+    ``dynamics`` maps the identified dynamic parameters (five-bar: zz1, zz2,
+    mp, fs1, fs2, off1, off2; Table II) to enclosures.  ``working_modes``
+    are the leg working modes (one sign per leg) used by point inverse
+    kinematics.
+    """
+
+    kind: str
+    geometry: dict[str, Bounds]
+    nominal: dict[str, Bounds]
+    dynamics: dict[str, Bounds]
+    tau_max: Bounds
+    working_modes: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class EncoderSettings:
+    """``[encoder]``: resolution and how the acquisition reads it.
+
+    ``reading``: ``"pm1"`` (paper: true angle within +/- one count),
+    ``"floor"`` (truncating incremental encoder: true angle in
+    [q, q + one count]) or ``"round"`` (+/- half a count).
+    """
+
+    counts_per_rev: int
+    reading: str = "pm1"
+
+
+@dataclass(frozen=True)
+class SamplingSettings:
+    """``[sampling]``: nominal sample period ts (s) and accepted jitter."""
+
+    period: Bounds
+    jitter_tolerance: float = 0.05  # relative to the period
+
+
+@dataclass(frozen=True)
+class UncertaintySettings:
+    """``[uncertainty]``: torque bound (% of tau_max) and platform force (N)."""
+
+    torque_percent: float
+    platform_force: Bounds = (0.5, 0.5)
+    torque_window: int = 1  # logged samples taken on each side of a step
+
+
+@dataclass(frozen=True)
+class InitialSettings:
+    """``[initial]``: initial pose box (m) and velocity box (m/s)."""
+
+    pose: tuple[Bounds, ...]
+    velocity: tuple[Bounds, ...]
+
+
+@dataclass(frozen=True)
+class TrackerSettings:
+    """``[tracker]``: Algorithm 1 settings, verdict widths, sub-paving."""
+
+    kmax: int = 10
+    delta: float = 1.1
+    epsilon: float = 1e-10
+    success_width: float = 0.005
+    diverged_width: float = 0.05
+    decimation: int = 1
+    pose_split: tuple[int, ...] = (4, 4)
+    param_split: dict[str, int] = field(default_factory=lambda: {"delta1": 2, "delta2": 2})
+    newton_iterations: int = 3
+
+
+@dataclass(frozen=True)
+class LogSettings:
+    """``[log]``: column names and units of the user's recordings.
+
+    ``angle_unit`` is ``"rad"``, ``"deg"`` or ``"counts"``; ``torque_unit``
+    is ``"N*m"``.  ``counter_bits`` (for counts) is the width of the
+    acquisition board's counter, used to unwrap wrapped counts (0: none).
+    """
+
+    time: str = "time"
+    joints: tuple[str, ...] = ("q1", "q2")
+    torques: tuple[str, ...] = ("tau1", "tau2")
+    angle_unit: str = "rad"
+    torque_unit: str = "N*m"
+    counter_bits: int = 0
+    min_samples: int = 10
+
+
+@dataclass(frozen=True)
+class Config:
+    """A whole validated configuration (main file merged with an overlay)."""
+
+    source: str
+    robot: RobotSettings
+    encoder: EncoderSettings
+    sampling: SamplingSettings
+    uncertainty: UncertaintySettings
+    initial: InitialSettings
+    tracker: TrackerSettings
+    log: LogSettings
+    meta: dict[str, Any] = field(default_factory=dict)
+    simulator: dict[str, Any] = field(default_factory=dict)  # validated by ampt_cli.simulate
+    raw_hash: str = ""  # sha256 of the merged raw tables (for summary.json)
