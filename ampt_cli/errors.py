@@ -8,7 +8,7 @@ anything else is a bug and shows a traceback (with ``--debug`` always).
 
 from __future__ import annotations
 
-__all__ = ["AmptError", "ConfigError", "LogError", "InputError", "InconclusiveError"]
+__all__ = ["AmptError", "ConfigError", "LogError", "InputError"]
 
 
 class AmptError(Exception):
@@ -40,13 +40,3 @@ class InputError(AmptError):
     """Another unusable input: command-line value, expectation file, ..."""
 
     slug = "input"
-
-
-class InconclusiveError(AmptError):
-    """A comparison between overlapping intervals has no certain answer.
-
-    Raised instead of returning a quiet bool; use the ``certainly_*`` /
-    ``possibly_*`` functions instead.
-    """
-
-    slug = "inconclusive"
