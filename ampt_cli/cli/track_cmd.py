@@ -1,0 +1,116 @@
+"""``ampt track LOG``: certify the pose and assembly mode along one recording."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from ampt_cli.cli.options import CONFIG_OPTION, SET_OPTION, run_cli
+from ampt_cli.errors import InputError
+from ampt_cli.tracker import EXIT_CODES, SYMBOLS
+
+__all__ = ["register", "parse_box"]
+
+
+def parse_box(text: str | None, option: str) -> list[tuple[float, float]] | None:
+    """``"XLO,XHI,YLO,YHI"`` -> ``[(XLO, XHI), (YLO, YHI)]``."""
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{option}: {text!r} is not a list of numbers (expected LO,HI,LO,HI)") from None
+    if len(vals) % 2 or not vals:
+        raise InputError(f"{option}: {text!r} has {len(vals)} numbers (expected LO,HI pairs)")
+    pairs = [(vals[i], vals[i + 1]) for i in range(0, len(vals), 2)]
+    for lo, hi in pairs:
+        if lo > hi:
+            raise InputError(f"{option}: lower bound {lo} above upper bound {hi}")
+    return pairs
+
+
+def _mode(m: int) -> str:
+    return {1: "+1", -1: "-1"}.get(int(m), "undecided")
+
+
+def track(
+    log: Path = typer.Argument(..., help="Recording: CSV, Parquet or MAT (v4, v5, v7.3)."),
+    config: Path = CONFIG_OPTION,
+    out: Optional[Path] = typer.Option(None, "--out", help="Output folder (default: <log>.ampt/ next to the log)."),
+    tau: Optional[float] = typer.Option(None, "--tau", help="Torque uncertainty in % of tau_max (overrides the config)."),
+    x0: Optional[str] = typer.Option(None, "--x0", help="Initial pose box XLO,XHI,YLO,YHI (m)."),
+    v0: Optional[str] = typer.Option(None, "--v0", help="Initial velocity box VXLO,VXHI,VYLO,VYHI (m/s)."),
+    fmt: str = typer.Option("parquet", "--format", help="Per-step table format: parquet or csv."),
+    plot: bool = typer.Option(False, "--plot", help="Also write PNG figures (boxes, widths, efficiency)."),
+    json_out: bool = typer.Option(False, "--json", help="Print summary.json to stdout instead of the table."),
+    set_: Optional[list[str]] = SET_OPTION,
+) -> None:
+    """Track LOG and certify its pose and assembly mode (exit 0 success, 3 diverged, 4 empty)."""
+    from ampt_cli.config import parse_overrides
+    from ampt_cli.pipeline import track_log
+
+    with_json = json_out
+    if fmt not in ("parquet", "csv"):
+        raise InputError(f"--format: {fmt!r} is not a table format (expected parquet or csv)")
+    out_dir = out if out is not None else log.with_name(log.name + ".ampt")
+    console = Console(stderr=True)
+    with Progress(
+        TextColumn("[bold]tracking[/] " + log.name),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total} steps"),
+        TimeRemainingColumn(),
+        console=console,
+        transient=True,
+        disable=with_json or not console.is_terminal,
+    ) as bar:
+        task = bar.add_task("track", total=None)
+        result = track_log(
+            log,
+            config,
+            tau_percent=tau,
+            x0=parse_box(x0, "--x0"),
+            v0=parse_box(v0, "--v0"),
+            overrides=parse_overrides(set_),
+            out_dir=out_dir,
+            fmt=fmt,
+            plot=plot,
+            progress=lambda k, n: bar.update(task, completed=k, total=n),
+        )
+    s = result.summary
+    if with_json:
+        import json
+
+        typer.echo(json.dumps(result.to_dict(), indent=2, default=str))
+    else:
+        _print_summary(s, result.files)
+    raise typer.Exit(EXIT_CODES[result.verdict])
+
+
+def _print_summary(s: dict, files: dict) -> None:
+    out = Console()
+    t = Table(title=f"{s['name']}: {SYMBOLS[s['verdict']]} {s['verdict']}", show_header=False)
+    t.add_row("reason", s["reason"] or "-")
+    t.add_row("start mode", _mode(s["start_mode"]))
+    t.add_row("final mode", _mode(s["final_mode"]))
+    changes = ", ".join(f"{c['from']:+d}->{c['to']:+d} at {c['time']:.3f} s" for c in s["mode_changes"]) or "none"
+    t.add_row("mode changes", changes)
+    t.add_row("undecided steps", str(s["undecided_steps"]))
+    t.add_row("largest pose box", f"{s['max_pose_width'] * 1000:.2f} mm")
+    t.add_row("final pose box", f"{s['final_pose_width'] * 1000:.2f} mm")
+    jt = ", ".join(f"{p:.1f}" for p in s["joint_accel_torque_percent"])
+    t.add_row("torque bound", f"{s['tau_percent']:g} % of tau_max (+ {jt} % from ZZ·εq̈, joint-acceleration error)")
+    t.add_row("platform force", f"{s['platform_force']:g} N")
+    t.add_row("steps", f"{s['timing']['steps']} in {s['timing']['seconds']:.2f} s")
+    for w in s["warnings"]:
+        t.add_row("warning", w)
+    t.add_row("files", ", ".join(files.values()))
+    out.print(t)
+
+
+def register(app: typer.Typer) -> None:
+    app.command("track")(run_cli(track))

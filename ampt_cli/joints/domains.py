@@ -1,0 +1,161 @@
+"""Joint and torque enclosures of each step (eqs. 33-35, made sound).
+
+Step ``k`` goes from sample ``k-1`` to sample ``k``.  With the encoder error
+interval ``e`` (the true angle is ``q_read + e``; ``e = [-1, 1]`` count for
+the paper's reading, ``[0, 1]`` count for truncating encoders, ``[-1/2, 1/2]``
+for rounding ones):
+
+- q̇ over the step: the hull of the central differences at ``k-1`` and ``k``
+  (eq. 34 at both ends; at one end only it misses the true q̇(t) inside the
+  step), each with its encoder error;
+- q̈ over the step: the hull of the second differences at ``k-1`` and ``k``
+  (eq. 35) with their encoder error;
+- q over the step: the hull of ``q(k-1)``, ``q(k)`` (eq. 33) plus ``e``,
+  widened by ``max|q̈| h²/8``, the overshoot of a velocity reversal inside the
+  step;
+- τ over the step: the hull of the logged torques at ``k-w .. k+w`` (a 250 Hz
+  log holds one command in four of a 1 kHz controller) plus ``±ετ``.
+
+Every difference is evaluated in interval arithmetic from the logged floats
+and the actual time stamps, writing each encoder error once so the dependency
+effect does not widen it.  The first tracked step (``k = 1``) has no central
+difference at ``k-1 = 0`` and uses the one at ``k`` alone; the last sample
+has none, so a recording of N samples gives steps ``1 .. N-2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ampt_cli.interval import TWO_PI, Interval, div, hull, iabs, mul, scale, sub
+from ampt_cli.interval.arithmetic import add
+from ampt_cli.interval._round import up
+
+__all__ = ["JointDomains", "encoder_error", "joint_domains", "torque_bound"]
+
+
+@dataclass(frozen=True)
+class JointDomains:
+    """Enclosures for the steps ``k = 1 .. N-2`` of one recording.
+
+    All intervals have shape ``(K, m)`` (K steps, m joints), ``h`` and
+    ``time`` shape ``(K,)``.
+    """
+
+    time: np.ndarray  # t_k, end of each step
+    h: Interval  # step length t_k - t_{k-1}
+    q_step: Interval  # q over [t_{k-1}, t_k]
+    qd_step: Interval
+    qdd_step: Interval
+    tau_step: Interval
+    q_end: Interval  # q at t_k
+    qd_end: Interval  # q̇ at t_k
+
+
+def encoder_error(counts_per_rev: int, reading: str) -> Interval:
+    """Interval ``e`` with true angle in ``q_read + e`` (rad).
+
+    ``pm1``: ± one count (the paper, eq. 34); ``floor``: [0, one count]
+    (truncating incremental encoders); ``round``: ± half a count.
+    """
+    count = div(Interval(*TWO_PI), Interval(float(counts_per_rev)))
+    if reading == "pm1":
+        return Interval(-count.hi, count.hi)
+    if reading == "floor":
+        return Interval(0.0, count.hi)
+    if reading == "round":
+        half = scale(count, 0.5)
+        return Interval(-half.hi, half.hi)
+    raise ValueError(f"unknown encoder reading {reading!r}")
+
+
+def torque_bound(percent: float, tau_max: float) -> Interval:
+    """``ετ`` as the interval [-p % τmax, +p % τmax] (N·m)."""
+    eps = up(up(float(percent) * float(tau_max)) / 100.0)
+    return Interval(-eps, eps)
+
+
+def _point(a: np.ndarray) -> Interval:
+    return Interval._unsafe(np.asarray(a, dtype=np.float64), np.asarray(a, dtype=np.float64))
+
+
+def _central(q: np.ndarray, t: np.ndarray, e: Interval, k: np.ndarray):
+    """Central first and second differences at samples ``k`` (1 <= k <= N-2).
+
+    Returns (q̇, q̈) intervals of shape ``(len(k), m)``, each containing the
+    value of the differences of the *true* angles ``q + e``.
+    """
+    h1 = sub(_point(t[k]), _point(t[k - 1]))[:, None]
+    h2 = sub(_point(t[k + 1]), _point(t[k]))[:, None]
+    dq_err = sub(e, e)  # e(k+1) - e(k-1): independent errors
+    vel = div(add(sub(_point(q[k + 1]), _point(q[k - 1])), dq_err), add(h1, h2))
+    # 2 [ (q+ - q0)/h2 - (q0 - q-)/h1 ] / (h1 + h2), with each e written once:
+    # e+/h2 - e0 (1/h1 + 1/h2) + e-/h1
+    slope2 = div(sub(_point(q[k + 1]), _point(q[k])), h2)
+    slope1 = div(sub(_point(q[k]), _point(q[k - 1])), h1)
+    inv1, inv2 = div(1.0, h1), div(1.0, h2)
+    err = mul(e, inv2) - mul(e, add(inv1, inv2)) + mul(e, inv1)
+    acc = div(scale(add(sub(slope2, slope1), err), 2.0), add(h1, h2))
+    return vel, acc
+
+
+def joint_domains(
+    time: np.ndarray,
+    q: np.ndarray,
+    tau: np.ndarray,
+    e: Interval,
+    eps_tau: Interval,
+    torque_window: int = 1,
+) -> JointDomains:
+    """Enclosures of every step of a recording.
+
+    Parameters
+    ----------
+    time : ndarray (N,)
+    q : ndarray (N, m)
+        Logged joint angles (rad).
+    tau : ndarray (N, m)
+        Logged torques (N·m).
+    e : Interval ()
+        Encoder error (see :func:`encoder_error`).
+    eps_tau : Interval ()
+        Torque uncertainty ``[-ετ, ετ]``.
+    torque_window : int
+        Logged torques taken on each side of the step's end sample.
+    """
+    time = np.asarray(time, dtype=np.float64)
+    q = np.asarray(q, dtype=np.float64)
+    tau = np.asarray(tau, dtype=np.float64)
+    n = len(time)
+    if n < 3:
+        raise ValueError("a recording needs at least 3 samples")
+    k_all = np.arange(1, n - 1)
+    vel, acc = _central(q, time, e, k_all)  # at samples 1 .. N-2
+    steps = np.arange(1, n - 1)  # step k: from k-1 to k
+    prev = np.maximum(steps - 1, 1) - 1  # index into vel/acc of sample max(k-1, 1)
+    cur = steps - 1
+    qd_step = hull(vel[prev], vel[cur])
+    qdd_step = hull(acc[prev], acc[cur])
+    h = sub(_point(time[steps]), _point(time[steps - 1]))
+    # position: hull of the endpoints, plus encoder error, plus the overshoot
+    # of a velocity reversal, max|q̈| h² / 8
+    q_hull = Interval._unsafe(np.minimum(q[steps - 1], q[steps]), np.maximum(q[steps - 1], q[steps]))
+    over = up(up(iabs(qdd_step).hi * up(h.hi * h.hi)[:, None]) / 8.0)
+    q_step = add(add(q_hull, e), Interval(-over, over))
+    # torque window k-w .. k+w, clipped to the recording
+    w = int(torque_window)
+    lo_idx = np.clip(steps[:, None] + np.arange(-w, w + 1)[None, :], 0, n - 1)
+    window = tau[lo_idx]  # (K, 2w+1, m)
+    tau_step = add(Interval._unsafe(window.min(axis=1), window.max(axis=1)), eps_tau)
+    return JointDomains(
+        time=time[steps],
+        h=h,
+        q_step=q_step,
+        qd_step=qd_step,
+        qdd_step=qdd_step,
+        tau_step=tau_step,
+        q_end=add(_point(q[steps]), e),
+        qd_end=vel[cur],
+    )

@@ -1,0 +1,157 @@
+"""The whole pipeline for one or many recordings (the library twin of ``ampt track``).
+
+log + config reading → joint enclosures → robot model → tracker → reports.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import platform
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from ampt_cli import __version__
+from ampt_cli.config import Config, config_for_log
+from ampt_cli.errors import ConfigError, InputError
+from ampt_cli.interval import Interval, width
+from ampt_cli.io import Recording, read_recording
+from ampt_cli.joints import encoder_error, joint_domains, torque_bound
+from ampt_cli.robots import make_robot
+from ampt_cli.tracker import RunOutcome, RunSpec, TrackOptions, track_batch
+
+__all__ = ["TrackResult", "prepare_run", "track_log", "summary_of", "joint_accel_torque_percent"]
+
+
+@dataclass
+class TrackResult:
+    """Outcome of ``ampt track`` on one recording."""
+
+    log: str
+    outcome: RunOutcome
+    summary: dict[str, Any]
+    files: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def verdict(self) -> str:
+        return self.outcome.verdict
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**self.summary, "files": self.files}
+
+
+def _box(bounds, what: str, source: str) -> Interval:
+    lo = np.array([b[0] for b in bounds], dtype=np.float64)
+    hi = np.array([b[1] for b in bounds], dtype=np.float64)
+    if not np.all(lo <= hi):
+        raise InputError(f"{source}: {what}: a lower bound exceeds its upper bound")
+    return Interval(lo, hi)
+
+
+def joint_accel_torque_percent(cfg: Config, robot) -> list[float]:
+    """ZZ·εq̈ in % of τmax per joint: what the joint-acceleration error alone adds to ετ."""
+    e = encoder_error(cfg.encoder.counts_per_rev, cfg.encoder.reading)
+    ts = cfg.sampling.period[1]
+    eps_qdd = 2.0 * float(width(e)) / ts**2
+    return [float(z * eps_qdd / robot.tau_max * 100.0) for z in robot.zz]
+
+
+def prepare_run(
+    rec: Recording,
+    cfg: Config,
+    robot,
+    name: str | None = None,
+    tau_percent: float | None = None,
+    x0: Sequence[tuple[float, float]] | None = None,
+    v0: Sequence[tuple[float, float]] | None = None,
+) -> RunSpec:
+    """The tracker's input for one recording and one torque bound."""
+    if cfg.tracker.decimation != 1:
+        raise ConfigError(
+            f"{cfg.source}: tracker.decimation: only 1 is supported "
+            "(tracking every n-th sample breaks the well-sampled hypothesis of eqs. 34-35)"
+        )
+    tau_percent = cfg.uncertainty.torque_percent if tau_percent is None else float(tau_percent)
+    if not (tau_percent >= 0):
+        raise InputError(f"--tau: {tau_percent} is not a percentage >= 0")
+    e = encoder_error(cfg.encoder.counts_per_rev, cfg.encoder.reading)
+    eps_tau = torque_bound(tau_percent, robot.tau_max)
+    dom = joint_domains(rec.time, rec.q, rec.tau, e, eps_tau, cfg.uncertainty.torque_window)
+    q0 = Interval(rec.q[0]) + e
+    x_box = _box(x0 if x0 is not None else cfg.initial.pose, "initial.pose", cfg.source)
+    v_box = _box(v0 if v0 is not None else cfg.initial.velocity, "initial.velocity", cfg.source)
+    return RunSpec(
+        name=name or Path(rec.path).stem,
+        domains=dom,
+        q0=q0,
+        x0=x_box,
+        v0=v_box,
+        tau_percent=tau_percent,
+        platform_force=float(cfg.uncertainty.platform_force[1]),
+    )
+
+
+def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds: float) -> dict[str, Any]:
+    """The ``summary.json`` content (keys documented in docs/tracker.md)."""
+    d = outcome.to_dict()
+    d.update(
+        {
+            "log": rec.path,
+            "config": cfg.source,
+            "config_hash": cfg.raw_hash,
+            "eps_tau_Nm": float(torque_bound(outcome.tau_percent, robot.tau_max).hi),
+            "joint_accel_torque_percent": joint_accel_torque_percent(cfg, robot),
+            "warnings": list(rec.warnings),
+            "timing": {
+                "steps": outcome.steps,
+                "seconds": seconds,
+                "ms_per_step": 1000.0 * seconds / outcome.steps if outcome.steps else None,
+            },
+            "versions": {
+                "ampt": __version__,
+                "python": platform.python_version(),
+                "numpy": np.__version__,
+            },
+        }
+    )
+    return d
+
+
+def track_log(
+    log_path: str | Path,
+    config_path: str | Path,
+    *,
+    tau_percent: float | None = None,
+    x0=None,
+    v0=None,
+    overrides: dict | None = None,
+    log_overrides: dict | None = None,
+    out_dir: str | Path | None = None,
+    fmt: str = "parquet",
+    plot: bool = False,
+    progress=None,
+) -> TrackResult:
+    """Track one recording and write its reports (when ``out_dir`` is given)."""
+    from ampt_cli.report import write_reports
+
+    cfg = config_for_log(config_path, log_path, overrides)
+    robot = make_robot(cfg.robot)
+    rec = read_recording(log_path, cfg.log, cfg.sampling, cfg.encoder, log_overrides, tau_max=robot.tau_max)
+    spec = prepare_run(rec, cfg, robot, tau_percent=tau_percent, x0=x0, v0=v0)
+    options = TrackOptions.from_settings(cfg.tracker, robot.param_names)
+    t0 = time.perf_counter()
+    (outcome,) = track_batch(robot, [spec], options, progress=progress)
+    seconds = time.perf_counter() - t0
+    summary = summary_of(outcome, cfg, robot, rec, seconds)
+    result = TrackResult(log=str(log_path), outcome=outcome, summary=summary)
+    if out_dir is not None:
+        result.files = write_reports(Path(out_dir), outcome, summary, robot, fmt=fmt, plot=plot)
+    return result
+
+
+def config_digest(cfg: Config) -> str:
+    """Short identifier of a configuration (for file names)."""
+    return hashlib.sha256(cfg.raw_hash.encode()).hexdigest()[:12]

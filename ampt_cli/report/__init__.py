@@ -1,0 +1,28 @@
+"""Reports of a run: per-step table, summary.json and plots, written atomically."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ampt_cli.report.atomic import atomic_path, write_json, write_text
+from ampt_cli.report.steps import STEP_COLUMNS, StepWriter
+
+__all__ = ["atomic_path", "write_json", "write_text", "StepWriter", "STEP_COLUMNS", "write_reports"]
+
+
+def write_reports(out_dir: Path, outcome, summary: dict, robot, fmt: str = "parquet", plot: bool = False) -> dict:
+    """Write ``steps.<fmt>``, ``summary.json`` (and PNGs with ``plot``) into ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = {}
+    steps = out_dir / f"steps.{fmt}"
+    with StepWriter(steps, fmt) as w:
+        w.add(outcome.rows)
+    files["steps"] = str(steps)
+    if plot:
+        from ampt_cli.report.plots import plot_run
+
+        files.update(plot_run(out_dir, outcome.rows, robot, outcome.name))
+    summary_path = out_dir / "summary.json"
+    files["summary"] = str(summary_path)
+    write_json(summary_path, {**summary, "files": files})
+    return files

@@ -1,0 +1,88 @@
+"""PNG figures of a run: boxes over the workspace (the paper's Fig. 3), box
+widths over time (Fig. 4) and contraction efficiency over time (Fig. 5)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no screen
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+
+from ampt_cli.report.atomic import atomic_path  # noqa: E402
+
+__all__ = ["plot_run"]
+
+_MODE_COLOURS = {1: "tab:blue", -1: "tab:red", 0: "tab:gray"}
+
+
+def _save(fig, path: Path) -> None:
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
+
+
+def _columns(rows: list[dict]) -> dict[str, np.ndarray]:
+    return {k: np.array([r[k] for r in rows]) for k in rows[0]} if rows else {}
+
+
+def plot_run(out_dir: Path, rows: list[dict], robot, title: str) -> dict[str, str]:
+    """Write the three figures; returns their paths by name."""
+    if not rows:
+        return {}
+    c = _columns(rows)
+    files = {}
+    # Fig. 3: pose boxes over the workspace with the Type 2 locus
+    fig, ax = plt.subplots(figsize=(6, 5))
+    boxes = [
+        Rectangle((x0, y0), x1 - x0, y1 - y0)
+        for x0, x1, y0, y1 in zip(c["x_lo"], c["x_hi"], c["y_lo"], c["y_hi"])
+    ]
+    colours = [_MODE_COLOURS[int(m)] for m in c["mode"]]
+    ax.add_collection(PatchCollection(boxes, facecolor="none", edgecolor=colours, linewidth=0.6))
+    pad = 0.02
+    xs = np.linspace(c["x_lo"].min() - pad, c["x_hi"].max() + pad, 240)
+    ys = np.linspace(c["y_lo"].min() - pad, c["y_hi"].max() + pad, 240)
+    field = getattr(robot, "type2_field", None)
+    if field is not None:
+        gx, gy = np.meshgrid(xs, ys)
+        det = field(gx, gy)
+        if np.nanmin(det) < 0 < np.nanmax(det):
+            ax.contour(gx, gy, det, levels=[0.0], colors="k", linewidths=1.2)
+    ax.set_xlim(xs[0], xs[-1])
+    ax.set_ylim(ys[0], ys[-1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{title}: pose boxes (blue +1, red -1, grey undecided); black: Type 2 locus", fontsize=8)
+    files["boxes"] = str(out_dir / "boxes.png")
+    _save(fig, Path(files["boxes"]))
+    # Fig. 4: widths over time
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    a1.semilogy(c["time"], c["pose_width"] * 1000, label="after contraction")
+    a1.semilogy(c["time"], c["pred_pose_width"] * 1000, alpha=0.6, label="predicted")
+    a1.set_ylabel("pose box width (mm)")
+    a1.legend(fontsize=8)
+    a2.semilogy(c["time"], c["vel_width"], label="after contraction")
+    a2.semilogy(c["time"], c["pred_vel_width"], alpha=0.6, label="predicted")
+    a2.set_ylabel("velocity box width (m/s)")
+    a2.set_xlabel("time (s)")
+    a2.legend(fontsize=8)
+    fig.suptitle(f"{title}: box widths", fontsize=9)
+    files["widths"] = str(out_dir / "widths.png")
+    _save(fig, Path(files["widths"]))
+    # Fig. 5: contraction efficiency
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(c["time"], 100 * c["pose_efficiency"], label="pose")
+    ax.plot(c["time"], 100 * c["vel_efficiency"], label="velocity")
+    ax.set_ylabel("contraction efficiency (%)")
+    ax.set_xlabel("time (s)")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{title}: relative width reduction by the contraction", fontsize=9)
+    files["efficiency"] = str(out_dir / "efficiency.png")
+    _save(fig, Path(files["efficiency"]))
+    return files

@@ -1,0 +1,94 @@
+"""The interface between the tracker and a robot model.
+
+The tracker is generic: everything robot-specific goes through the
+:class:`RobotModel` protocol below, over batches of interval boxes.  Shapes
+use ``n`` = pose dimension, ``m`` = number of active joints, ``p`` = number
+of geometric parameters ξ; ``...`` are batch axes (runs, cells).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from ampt_cli.interval import Interval
+
+__all__ = ["RobotModel"]
+
+
+@runtime_checkable
+class RobotModel(Protocol):
+    """What a parallel robot provides to the tracker.
+
+    Attributes
+    ----------
+    n_pose, n_joint : int
+        Dimensions of x and q.
+    param_names : tuple of str
+        Names of the geometric parameters ξ, in their array order.
+    params : Interval (p,)
+        The geometric parameter box (Table I for the DexTAR).
+    tau_max : float
+        Largest torque magnitude of the actuators (N·m).
+    zz : ndarray (m,)
+        Joint-side inertias, for reporting the torque-equivalent of the
+        joint-acceleration error.
+    """
+
+    n_pose: int
+    n_joint: int
+    param_names: tuple[str, ...]
+    params: Interval
+    tau_max: float
+    zz: np.ndarray
+
+    # -- interval models (Section II of the paper) ----------------------
+    def lce(self, x: Interval, q: Interval, xi: Interval) -> Interval:
+        """Loop-closure equations f(x, q, ξ), eq. (5) / (36): ``(..., n)``."""
+
+    def jac_x(self, x: Interval, q: Interval, xi: Interval) -> Interval:
+        """A = ∂f/∂x, ``(..., n, n)`` (eq. 6)."""
+
+    def jac_q(self, x: Interval, q: Interval, xi: Interval) -> Interval:
+        """B = ∂f/∂q, ``(..., n, m)`` (eq. 6)."""
+
+    def jac_params(self, x: Interval, q: Interval, xi: Interval) -> Interval:
+        """∂f/∂ξ, ``(..., n, p)`` (for the centred form of the contraction)."""
+
+    def fkm2_rhs(self, x: Interval, v: Interval, q: Interval, qd: Interval, xi: Interval) -> Interval:
+        """b of FKM2, A ẍ + B q̈ = b (eq. 7): ``(..., n)``."""
+
+    def ddm_acc(
+        self, x: Interval, q: Interval, qd: Interval, qdd: Interval, tau: Interval, xi: Interval, platform_force: float
+    ) -> Interval:
+        """ẍ from the direct dynamic model that stays finite at Type 2 singularities (eq. 39)."""
+
+    def ddm_vel(
+        self, x: Interval, v: Interval, q: Interval, qd: Interval, tau: Interval, xi: Interval, platform_force: float
+    ) -> Interval:
+        """ẍ from the dynamic model with q̈ eliminated through FKM2 (Appendix A)."""
+
+    def hc4_lce(self, x: Interval, q: Interval, xi: Interval) -> Interval:
+        """Forward-backward contraction of the pose box with f = 0 (HC4revise)."""
+
+    def assembly_mode(self, x: Interval, q: Interval, xi: Interval) -> np.ndarray:
+        """Sign of det A over each box: +1, -1, or 0 when its enclosure contains 0."""
+
+    def near_type1(self, x: Interval, q: Interval, xi: Interval) -> np.ndarray:
+        """True where B's enclosure contains a singular matrix (Type 1 proximity)."""
+
+    def in_workspace(self, x: Interval, xi: Interval) -> np.ndarray:
+        """False where the pose box lies certainly outside the reachable workspace."""
+
+    # -- point (float) models, used by the simulator and the baselines ----
+    def fk_point(self, q: np.ndarray, xi: np.ndarray, mode: int) -> np.ndarray:
+        """Closed-form forward kinematics in assembly mode ``mode``."""
+
+    def ik_point(self, x: np.ndarray, xi: np.ndarray, working: tuple[int, ...]) -> np.ndarray:
+        """Inverse kinematics for the leg working modes ``working``."""
+
+    def idm_point(
+        self, x: np.ndarray, acc: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, xi: np.ndarray
+    ) -> np.ndarray:
+        """Inverse dynamic model (eq. 38): joint torques of a point motion."""

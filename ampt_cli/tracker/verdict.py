@@ -1,0 +1,105 @@
+"""What a run ends with: verdict, modes, mode changes, per-step rows.
+
+Verdicts (the paper's Table III symbols): ``success`` ✓ (final box certified
+in one assembly mode), ``diverged`` × (no certain answer), ``empty`` ∅ (the
+models and the bounds contradict each other: the bounds were too small).
+Modes are +1 / -1 (sign of det A) or 0 when undecided.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+__all__ = ["RunOutcome", "StepLog", "VERDICTS", "SYMBOLS", "EXIT_CODES"]
+
+VERDICTS = ("success", "diverged", "empty")
+SYMBOLS = {"success": "✓", "diverged": "×", "empty": "∅"}
+EXIT_CODES = {"success": 0, "diverged": 3, "empty": 4}
+
+StepLog = list  # rows (dicts) of one run, as the tracker makes them
+
+
+@dataclass
+class RunOutcome:
+    """The result of one run, filled in by the tracker as it goes."""
+
+    name: str
+    tau_percent: float = 0.0
+    platform_force: float = 0.0
+    verdict: str = ""
+    reason: str = ""
+    start_mode: int = 0
+    final_mode: int = 0
+    last_mode: int = 0  # last certified mode (0 before any)
+    stop_step: int = 0
+    stop_time: float = float("nan")
+    steps: int = 0
+    mode_changes: list[dict[str, Any]] = field(default_factory=list)
+    undecided_steps: list[int] = field(default_factory=list)
+    max_pose_width: float = 0.0
+    max_vel_width: float = 0.0
+    final_pose_width: float = float("nan")
+    unique_steps: int = 0
+    type1_steps: int = 0
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    keep_rows: bool = True
+
+    def record(self, row: dict, sink: Callable[[int, list], None] | None, index: int) -> None:
+        """Take one step's row: update the summary, then keep or stream it."""
+        self.steps += 1
+        mode = row["mode"]
+        if mode == 0:
+            self.undecided_steps.append(row["step"])
+        elif self.last_mode == 0:
+            self.last_mode = mode  # first certification: no change to report
+        elif mode != self.last_mode:
+            self.mode_changes.append({"time": row["time"], "step": row["step"], "from": self.last_mode, "to": mode})
+            self.last_mode = mode
+        self.final_mode = mode
+        self.max_pose_width = max(self.max_pose_width, row["pose_width"])
+        self.max_vel_width = max(self.max_vel_width, row["vel_width"])
+        self.final_pose_width = row["pose_width"]
+        self.unique_steps += int(row["unique"])
+        self.type1_steps += int(row["near_type1"])
+        if sink is not None:
+            sink(index, [row])
+        elif self.keep_rows:
+            self.rows.append(row)
+
+    def stop(self, verdict: str, step: int, time: float, reason: str) -> None:
+        self.verdict = verdict
+        self.stop_step = step
+        self.stop_time = time
+        self.reason = reason
+        if verdict != "success":
+            self.final_mode = 0 if verdict == "empty" else self.final_mode
+
+    def finish(self) -> None:
+        if not self.verdict:  # a run with no step at all
+            self.verdict = "diverged"
+            self.reason = "the recording has no step to track"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The summary keys scripts rely on (see docs/tracker.md)."""
+        return {
+            "name": self.name,
+            "verdict": self.verdict,
+            "reason": self.reason,
+            "start_mode": self.start_mode,
+            "final_mode": self.final_mode if self.verdict == "success" else 0,
+            "last_certified_mode": self.last_mode,
+            "mode_changes": self.mode_changes,
+            "undecided_steps": len(self.undecided_steps),
+            "first_undecided_step": self.undecided_steps[0] if self.undecided_steps else None,
+            "tau_percent": self.tau_percent,
+            "platform_force": self.platform_force,
+            "stop_step": self.stop_step,
+            "stop_time": self.stop_time,
+            "max_pose_width": self.max_pose_width,
+            "max_vel_width": self.max_vel_width,
+            "final_pose_width": self.final_pose_width,
+            "unique_steps": self.unique_steps,
+            "type1_steps": self.type1_steps,
+            "steps": self.steps,
+        }
