@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from ampt_cli import __version__
+from ampt_cli.cli.options import STATE
 
 __all__ = ["app"]
 
@@ -26,5 +27,7 @@ def _version(value: bool) -> None:
 @app.callback()
 def _root(
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Show the version and exit."),
+    debug: bool = typer.Option(False, "--debug", help="Show the full traceback of an error instead of one line."),
 ) -> None:
     """Certify the pose and assembly mode of a parallel robot from its logs."""
+    STATE.debug = debug

@@ -1,0 +1,43 @@
+# ampt: set-up and everyday jobs.  Everything runs inside .venv (created on demand).
+#   make demo   install, then run scripts/demo.sh (the main job)
+#   make test   install, then run the test suite
+#   make bench  install, then run every bench/*.py
+#   make clean  remove caches and build leftovers (distclean: the venv too)
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+# Stamp of the editable install: redone only when pyproject.toml changes.
+INSTALLED := $(VENV)/.installed
+# The main job; edit the script, not this file.
+DEMO_SCRIPT := scripts/demo.sh
+
+.PHONY: demo test bench install clean distclean
+
+demo: $(INSTALLED)
+	AMPT="$(BIN)/ampt" bash $(DEMO_SCRIPT)
+
+test: $(INSTALLED)
+	$(BIN)/pytest
+
+bench: $(INSTALLED)
+	@set -e; for f in bench/*.py; do \
+		[ -e "$$f" ] || { echo "no bench/*.py yet"; break; }; \
+		echo "== $$f"; $(BIN)/python "$$f"; \
+	done
+
+install: $(INSTALLED)
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+
+$(INSTALLED): pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -e '.[dev]'
+	touch $@
+
+clean:
+	rm -rf build dist out .pytest_cache .hypothesis
+	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV) *.egg-info

@@ -1,0 +1,66 @@
+"""``ampt config``: inspect configuration files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ampt_cli.cli.options import JSON_OPTION, LOG_OVERLAY_OPTION, SET_OPTION, run_cli
+from ampt_cli.config import check_config, overlay_path_for, parse_overrides
+from ampt_cli.config.derived import DERIVED_LABELS, ConfigCheck
+
+__all__ = ["register", "config_app"]
+
+config_app = typer.Typer(help="Inspect configuration files.", no_args_is_help=True)
+
+
+def _fmt(value: object) -> str:
+    if value is None:
+        return "n/a"
+    if isinstance(value, list):
+        return ", ".join(_fmt(v) for v in value)
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _table(check: ConfigCheck) -> Table:
+    data = check.to_dict()
+    table = Table(title=f"{data['source']} ({data['robot']})", title_justify="left")
+    table.add_column("quantity", no_wrap=True)
+    table.add_column("value", justify="right", no_wrap=True)
+    table.add_column("unit", no_wrap=True)
+    table.add_column("meaning")
+    for key, value in data["derived"].items():
+        shown = f"({_fmt(value)})" if key == "singular_point" and value else _fmt(value)
+        table.add_row(key, shown, data["units"][key], DERIVED_LABELS[key])
+    return table
+
+
+@config_app.command("check")
+@run_cli
+def check(
+    file: Path = typer.Argument(..., metavar="FILE", help="TOML configuration to validate.", show_default=False),
+    log: Optional[Path] = LOG_OVERLAY_OPTION,
+    overrides: Optional[list[str]] = SET_OPTION,
+    as_json: bool = JSON_OPTION,
+) -> None:
+    """Validate a configuration and show the uncertainties it implies.
+
+    Exit status 0 when the file is valid; otherwise one line on stderr and 2.
+    """
+    overlay = overlay_path_for(log) if log is not None else None
+    result = check_config(file, overlay=overlay, overrides=parse_overrides(overrides))
+    if as_json:
+        typer.echo(json.dumps(result.to_dict(), indent=2, ensure_ascii=False))
+        return
+    Console().print(_table(result))
+    typer.echo("configuration is valid")
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``config`` sub-command group to the root app."""
+    app.add_typer(config_app, name="config")

@@ -1,0 +1,107 @@
+"""Shared CLI pieces: error handling, global state, option declarations.
+
+Every verb body runs inside :func:`cli_errors` (or is decorated with
+:func:`run_cli`): an :class:`~ampt_cli.errors.AmptError` becomes one line
+``error: <message>`` on stderr and exit status 2; Ctrl-C becomes exit 130.
+With the global ``--debug`` flag both are re-raised so the traceback shows.
+Options used by several verbs are declared once here.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TypeVar
+
+import typer
+
+from ampt_cli.errors import AmptError
+
+__all__ = [
+    "EXIT_USER_ERROR",
+    "EXIT_INTERRUPTED",
+    "DEFAULT_CONFIG",
+    "STATE",
+    "CliState",
+    "cli_errors",
+    "run_cli",
+    "CONFIG_OPTION",
+    "SET_OPTION",
+    "JSON_OPTION",
+    "LOG_OVERLAY_OPTION",
+]
+
+EXIT_USER_ERROR = 2  # an AmptError: bad input the user can fix
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, the shell convention
+
+DEFAULT_CONFIG = Path("configs/dextar.toml")
+
+
+@dataclass
+class CliState:
+    """Process-wide CLI flags set by the root callback (``cli/main.py``)."""
+
+    debug: bool = False
+
+
+STATE = CliState()
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+@contextlib.contextmanager
+def cli_errors() -> Iterator[None]:
+    """Turn user errors into one stderr line and exit 2 (Ctrl-C: exit 130)."""
+    try:
+        yield
+    except AmptError as exc:
+        if STATE.debug:
+            raise
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(EXIT_USER_ERROR) from None
+    except KeyboardInterrupt:
+        if STATE.debug:
+            raise
+        typer.echo("interrupted", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+
+
+def run_cli(fn: _F) -> _F:
+    """Decorator form of :func:`cli_errors` for a verb function.
+
+    ``functools.wraps`` keeps the signature and annotations that typer reads
+    to build the options.
+    """
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        with cli_errors():
+            return fn(*args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
+
+
+# Declared once, reused by the verbs (typer copies nothing from these; they
+# are read-only descriptions).
+CONFIG_OPTION = typer.Option(
+    DEFAULT_CONFIG,
+    "--config",
+    "-c",
+    help="Main TOML configuration (robot set-up); see docs/configuration.md.",
+    show_default=True,
+)
+SET_OPTION = typer.Option(
+    None,
+    "--set",
+    metavar="KEY=VALUE",
+    help="Override one configuration key, e.g. --set tracker.kmax=20 (repeatable; VALUE is TOML).",
+)
+JSON_OPTION = typer.Option(False, "--json", help="Print the result as JSON on stdout.")
+LOG_OVERLAY_OPTION = typer.Option(
+    None,
+    "--log",
+    help="A recording whose overlay (run7.csv -> run7.toml beside it) is merged over the configuration.",
+)

@@ -1,0 +1,144 @@
+"""Quantities derived from a configuration, shown by ``ampt config check``.
+
+These are *display* values (plain floats from the enclosures' midpoints),
+meant for a user checking a set-up against the paper (Section IV-D); the
+tracker computes its own rigorous bounds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ampt_cli.config.loader import load_config
+from ampt_cli.config.schema import Bounds, Config
+from ampt_cli.interval.constants import TWO_PI
+
+__all__ = [
+    "DERIVED_UNITS",
+    "DERIVED_LABELS",
+    "derived_quantities",
+    "symmetric_singular_point",
+    "ConfigCheck",
+    "check_config",
+]
+
+DERIVED_UNITS = {
+    "eps_q": "rad",
+    "eps_qd": "rad/s",
+    "eps_qdd": "rad/s^2",
+    "eps_tau": "N*m",
+    "zz_eps_qdd_percent": "% τmax",
+    "singular_point": "m",
+}
+DERIVED_LABELS = {  # no combining accents: they break table alignment
+    "eps_q": "one count, 2π/counts",
+    "eps_qd": "velocity bound εq/ts, eq. 34",
+    "eps_qdd": "accel. bound 4εq/ts², eq. 35",
+    "eps_tau": "torque bound p% of τmax",
+    "zz_eps_qdd_percent": "ZZi × eps_qdd, per joint",
+    "singular_point": "Type 2 point at x = 0",
+}
+
+
+def _mid(b: Bounds) -> float:
+    return 0.5 * (b[0] + b[1])
+
+
+def symmetric_singular_point(l1: float, l2: float, d: float) -> tuple[float, float] | None:
+    """Type 2 singular point of a symmetric five-bar on its symmetry axis.
+
+    With both legs equal (proximal length ``l1``, distal length ``l2``) and
+    motors at A1 = (−d/2, 0), A2 = (d/2, 0), the pose (0, y_s) is singular
+    (det A = 0) when the two distal links are horizontal and collinear:
+    elbow 1 is then at (−l2, y_s) and must lie at distance ``l1`` from A1,
+
+        y_s = sqrt(l1² − (l2 − d/2)²).
+
+    For DexTAR's nominal values (l1 = l2 = 0.090 m, d = 0.118 m) this gives
+    y_s = 0.08449 m (the paper, Section IV, quotes 0.0844).
+
+    Parameters
+    ----------
+    l1, l2, d : float
+        Proximal length, distal length, base width (m).
+
+    Returns
+    -------
+    (0.0, y_s) or None
+        ``None`` when the elbow cannot reach that height (l1 < |l2 − d/2|).
+    """
+    h2 = l1 * l1 - (l2 - d / 2) ** 2
+    if h2 < 0:
+        return None
+    return 0.0, math.sqrt(h2)
+
+
+def _singular_point(cfg: Config) -> list[float] | None:
+    if cfg.robot.kind != "fivebar":
+        return None
+    n = {k: _mid(v) for k, v in cfg.robot.nominal.items()}
+    if (n["l11"], n["l12"]) != (n["l21"], n["l22"]):
+        return None  # the closed form needs the nominal legs to be equal
+    point = symmetric_singular_point(n["l11"], n["l12"], n["d"])
+    return None if point is None else list(point)
+
+
+def derived_quantities(cfg: Config) -> dict[str, Any]:
+    """Uncertainty figures implied by a configuration (Section IV-D).
+
+    Returns
+    -------
+    dict
+        ``eps_q`` (rad): one encoder count, 2π / counts_per_rev;
+        ``eps_qd`` (rad/s): εq / ts, eq. (34);
+        ``eps_qdd`` (rad/s²): 4 εq / ts², eq. (35) (46.2 for DexTAR);
+        ``eps_tau`` (N·m): torque_percent / 100 · τmax;
+        ``zz_eps_qdd_percent``: ZZi · εq̈ in % of τmax, one per joint — the
+        share of the torque bound eaten by the acceleration uncertainty;
+        ``singular_point`` (m): the nominal Type 2 point on the symmetry
+        axis (five-bar), or ``None``.
+        Plain floats (midpoints of the enclosures), units in
+        :data:`DERIVED_UNITS`.
+    """
+    ts = _mid(cfg.sampling.period)
+    tau_max = _mid(cfg.robot.tau_max)
+    eps_q = _mid(TWO_PI) / cfg.encoder.counts_per_rev
+    eps_qdd = 4.0 * eps_q / ts**2
+    inertias = [name for name in cfg.robot.dynamics if name.startswith("zz")]
+    return {
+        "eps_q": eps_q,
+        "eps_qd": eps_q / ts,
+        "eps_qdd": eps_qdd,
+        "eps_tau": cfg.uncertainty.torque_percent / 100.0 * tau_max,
+        "zz_eps_qdd_percent": [100.0 * _mid(cfg.robot.dynamics[z]) * eps_qdd / tau_max for z in inertias],
+        "singular_point": _singular_point(cfg),
+    }
+
+
+@dataclass(frozen=True)
+class ConfigCheck:
+    """Result of checking a configuration (library twin of ``ampt config check``)."""
+
+    config: Config
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able dict: source, hash, robot kind and derived quantities."""
+        return {
+            "source": self.config.source,
+            "raw_hash": self.config.raw_hash,
+            "robot": self.config.robot.kind,
+            "derived": derived_quantities(self.config),
+            "units": dict(DERIVED_UNITS),
+        }
+
+
+def check_config(
+    path: str | Path,
+    overlay: str | Path | None = None,
+    overrides: dict[str, Any] | None = None,
+) -> ConfigCheck:
+    """Load and validate a configuration; raises ``ConfigError`` when unusable."""
+    return ConfigCheck(load_config(path, overlay=overlay, overrides=overrides))

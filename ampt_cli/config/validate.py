@@ -1,0 +1,298 @@
+"""Validation of merged raw TOML tables into the objects of ``schema.py``.
+
+Every check raises :class:`ampt_cli.errors.ConfigError` with one line::
+
+    <file>: <key.path>: <what is wrong> (expected <what>)
+
+where ``<file>`` is the file the offending value came from (main file,
+overlay, or ``command line``).  Unknown keys are reported before anything
+else, because a misspelt key would otherwise surface as a confusing
+"missing key".  ``[meta]`` and ``[simulator]`` are kept as raw tables and
+their keys are not checked here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from ampt_cli.config._reader import MISSING, Origins, Reader, enclose_interval, type_name
+from ampt_cli.config.schema import (
+    Config,
+    EncoderSettings,
+    InitialSettings,
+    LogSettings,
+    RobotSettings,
+    SamplingSettings,
+    TrackerSettings,
+    UncertaintySettings,
+)
+from ampt_cli.interval.constants import enclose_decimal
+
+__all__ = [
+    "Origins",
+    "RobotLayout",
+    "ENCODER_READINGS",
+    "ANGLE_UNITS",
+    "TORQUE_UNITS",
+    "build_config",
+    "type_name",
+]
+
+ENCODER_READINGS = ("pm1", "floor", "round")
+ANGLE_UNITS = ("rad", "deg", "counts")
+TORQUE_UNITS = ("N*m", "N.m", "Nm")  # all mean newton-metre; stored as "N*m"
+
+_SECTIONS = ("robot", "encoder", "sampling", "uncertainty", "initial", "tracker", "log")
+_RAW_TABLES = ("meta", "simulator")  # free content, validated elsewhere
+
+
+@dataclass(frozen=True)
+class RobotLayout:
+    """What validation needs to know about a robot kind.
+
+    ``geometry`` and ``dynamics`` are the exact key sets of
+    ``[robot.geometry]`` / ``[robot.nominal]`` and ``[robot.dynamics]``;
+    ``legs`` is the number of actuated joints (working modes, log columns),
+    ``pose_dim`` the dimension of the pose (initial boxes, pose split).
+    """
+
+    geometry: tuple[str, ...]
+    dynamics: tuple[str, ...]
+    legs: int
+    pose_dim: int
+    positive_geometry: tuple[str, ...] = ()
+    positive_dynamics: tuple[str, ...] = ()
+    nonnegative_dynamics: tuple[str, ...] = ()
+
+
+def _fields(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
+def _default(cls: type, name: str) -> Any:
+    f = next(f for f in dataclasses.fields(cls) if f.name == name)
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return f.default
+
+
+def _sweep_unknown(r: Reader, tables: Mapping, layout: RobotLayout) -> None:
+    """Report unknown keys everywhere except [meta] and [simulator]."""
+    sections = {
+        "robot": _fields(RobotSettings),
+        "encoder": _fields(EncoderSettings),
+        "sampling": _fields(SamplingSettings),
+        "uncertainty": _fields(UncertaintySettings),
+        "initial": _fields(InitialSettings),
+        "tracker": _fields(TrackerSettings),
+        "log": _fields(LogSettings),
+    }
+    nested = {
+        ("robot", "geometry"): layout.geometry,
+        ("robot", "nominal"): layout.geometry,
+        ("robot", "dynamics"): layout.dynamics,
+        ("tracker", "param_split"): layout.geometry,
+    }
+    for name, known in sections.items():
+        table = tables.get(name)
+        if isinstance(table, Mapping):
+            r.unknown_keys(table, (name,), known)
+    for (outer, inner), known in nested.items():
+        table = tables.get(outer, {}).get(inner) if isinstance(tables.get(outer), Mapping) else None
+        if isinstance(table, Mapping):
+            r.unknown_keys(table, (outer, inner), known)
+
+
+def _robot(r: Reader, t: Mapping, kind: str, layout: RobotLayout) -> RobotSettings:
+    p = ("robot",)
+    geo_t = r.table(t, (*p, "geometry"))
+    geometry = {}
+    for name in layout.geometry:
+        path = (*p, "geometry", name)
+        lo, hi = r.interval(r.get(geo_t, path), path)
+        if name in layout.positive_geometry and lo <= 0:
+            r.fail(path, f"lower bound {lo} is not positive", "a length > 0 m")
+        geometry[name] = enclose_interval(lo, hi)
+    nom_t = r.table(t, (*p, "nominal"))
+    nominal = {}
+    for name in layout.geometry:
+        path = (*p, "nominal", name)
+        # no containment check: Table I's own l12 nominal (0.090) lies below
+        # its interval [0.090019, 0.090201]
+        nominal[name] = enclose_decimal(r.number(r.get(nom_t, path), path))
+    dyn_t = r.table(t, (*p, "dynamics"))
+    dynamics = {}
+    for name in layout.dynamics:
+        path = (*p, "dynamics", name)
+        if name in layout.positive_dynamics:
+            dynamics[name] = r.point(r.get(dyn_t, path), path, 0, strict=True)
+        elif name in layout.nonnegative_dynamics:
+            dynamics[name] = r.point(r.get(dyn_t, path), path, 0)
+        else:
+            dynamics[name] = r.point(r.get(dyn_t, path), path)
+    tau_path = (*p, "tau_max")
+    tau_max = r.point(r.get(t, tau_path), tau_path, 0, strict=True)
+    wm_path = (*p, "working_modes")
+    modes = r.array(r.get(t, wm_path), wm_path, layout.legs, "signs (+1 or -1)")
+    for i, m in enumerate(modes):
+        if isinstance(m, bool) or not isinstance(m, int) or m not in (-1, 1):
+            r.fail((*p, f"working_modes[{i}]"), f"got {m!r}", "+1 or -1")
+    return RobotSettings(kind, geometry, nominal, dynamics, tau_max, tuple(modes))
+
+
+def _encoder(r: Reader, tables: Mapping) -> EncoderSettings:
+    t = r.table(tables, ("encoder",))
+    cpr = r.integer(r.get(t, ("encoder", "counts_per_rev")), ("encoder", "counts_per_rev"), minimum=1)
+    path = ("encoder", "reading")
+    reading = r.choice(r.get(t, path, _default(EncoderSettings, "reading")), path, ENCODER_READINGS, "encoder reading")
+    return EncoderSettings(cpr, reading)
+
+
+def _sampling(r: Reader, tables: Mapping) -> SamplingSettings:
+    t = r.table(tables, ("sampling",))
+    path = ("sampling", "period")
+    v = r.number(r.get(t, path), path)
+    if v <= 0:
+        r.fail(path, f"sample time {v} s is not positive", "a period > 0 s")
+    jpath = ("sampling", "jitter_tolerance")
+    jitter = r.bounded(r.get(t, jpath, _default(SamplingSettings, "jitter_tolerance")), jpath, 0)
+    if jitter >= 1:
+        r.fail(jpath, f"{jitter} is too large", "a fraction of the period, 0 <= jitter_tolerance < 1")
+    return SamplingSettings(enclose_decimal(v), float(jitter))
+
+
+def _uncertainty(r: Reader, tables: Mapping) -> UncertaintySettings:
+    p = ("uncertainty",)
+    t = r.table(tables, p)
+    pct = r.bounded(r.get(t, (*p, "torque_percent")), (*p, "torque_percent"), 0)
+    force_path = (*p, "platform_force")
+    raw_force = t.get("platform_force", MISSING)
+    force = _default(UncertaintySettings, "platform_force") if raw_force is MISSING else r.point(raw_force, force_path, 0)
+    wpath = (*p, "torque_window")
+    window = r.integer(r.get(t, wpath, _default(UncertaintySettings, "torque_window")), wpath, minimum=0)
+    return UncertaintySettings(float(pct), force, window)
+
+
+def _initial(r: Reader, tables: Mapping, layout: RobotLayout) -> InitialSettings:
+    t = r.table(tables, ("initial",))
+    boxes = {}
+    for name, unit in (("pose", "m"), ("velocity", "m/s")):
+        path = ("initial", name)
+        rows = r.array(r.get(t, path), path, layout.pose_dim, f"[lo, hi] intervals ({unit}), one per pose coordinate")
+        boxes[name] = tuple(enclose_interval(*r.interval(row, (*path[:-1], f"{name}[{i}]"))) for i, row in enumerate(rows))
+    return InitialSettings(boxes["pose"], boxes["velocity"])
+
+
+def _tracker(r: Reader, tables: Mapping, layout: RobotLayout) -> TrackerSettings:
+    p = ("tracker",)
+    t = r.table(tables, p, required=False)
+
+    def opt(name: str) -> tuple[Any, tuple[str, ...]]:
+        return r.get(t, (*p, name), _default(TrackerSettings, name)), (*p, name)
+
+    kmax = r.integer(*opt("kmax"), minimum=1)
+    delta = r.bounded(*opt("delta"), 1)
+    epsilon = r.bounded(*opt("epsilon"), 0)
+    success = r.bounded(*opt("success_width"), 0, strict=True)
+    dv, dpath = opt("diverged_width")
+    diverged = r.bounded(dv, dpath, 0, strict=True)
+    if diverged <= success:
+        r.fail(dpath, f"{diverged} is not above tracker.success_width {success}", "diverged_width > success_width")
+    decimation = r.integer(*opt("decimation"), minimum=1)
+    newton = r.integer(*opt("newton_iterations"), minimum=0)
+    sv, spath = opt("pose_split")
+    if isinstance(sv, tuple):
+        sv = list(sv)
+    split = r.array(sv, spath, layout.pose_dim, "integers >= 1")
+    pose_split = tuple(r.integer(n, (*p, f"pose_split[{i}]"), minimum=1) for i, n in enumerate(split))
+    ppath = (*p, "param_split")
+    pt = r.table(t, ppath, required=False) if "param_split" in t else _default(TrackerSettings, "param_split")
+    param_split = {k: r.integer(v, (*ppath, k), minimum=1) for k, v in pt.items()}
+    return TrackerSettings(
+        kmax=kmax,
+        delta=float(delta),
+        epsilon=float(epsilon),
+        success_width=float(success),
+        diverged_width=float(diverged),
+        decimation=decimation,
+        pose_split=pose_split,
+        param_split=param_split,
+        newton_iterations=newton,
+    )
+
+
+def _log(r: Reader, tables: Mapping, layout: RobotLayout) -> LogSettings:
+    p = ("log",)
+    t = r.table(tables, p, required=False)
+
+    def opt(name: str) -> tuple[Any, tuple[str, ...]]:
+        value = r.get(t, (*p, name), _default(LogSettings, name))
+        return (list(value) if isinstance(value, tuple) else value), (*p, name)
+
+    time = r.string(*opt("time"))
+    columns = {}
+    for name in ("joints", "torques"):
+        value, path = opt(name)
+        names = r.array(value, path, layout.legs, "column names, one per joint")
+        columns[name] = tuple(r.string(c, (*p, f"{name}[{i}]")) for i, c in enumerate(names))
+    angle_unit = r.choice(*opt("angle_unit"), ANGLE_UNITS, "angle unit")
+    r.choice(*opt("torque_unit"), TORQUE_UNITS, "torque unit")
+    counter_bits = r.integer(*opt("counter_bits"), minimum=0, maximum=64)
+    min_samples = r.integer(*opt("min_samples"), minimum=3)  # central differences need 3
+    return LogSettings(time, columns["joints"], columns["torques"], angle_unit, "N*m", counter_bits, min_samples)
+
+
+def build_config(
+    tables: Mapping[str, Any],
+    *,
+    origins: Origins,
+    main_label: str,
+    layouts: Mapping[str, RobotLayout],
+    source: str,
+    raw_hash: str,
+) -> Config:
+    """Validate merged raw tables into a :class:`Config`.
+
+    Parameters
+    ----------
+    tables : mapping
+        Merged tables as read by tomllib (floats as ``Decimal``).
+    origins : dict
+        Key path -> file label, for the messages.
+    main_label : str
+        File named when a path has no recorded origin (missing keys).
+    layouts : mapping
+        Known robot kinds -> their :class:`RobotLayout`.
+    source, raw_hash : str
+        Copied into the result.
+
+    Raises
+    ------
+    ConfigError
+        The first problem found, as one line.
+    """
+    r = Reader(origins, main_label)
+    r.unknown_keys(tables, (), _SECTIONS + _RAW_TABLES)
+    robot_t = r.table(tables, ("robot",))
+    kind = r.string(r.get(robot_t, ("robot", "kind")), ("robot", "kind"))
+    if kind not in layouts:
+        r.fail(("robot", "kind"), f"unknown robot kind {kind!r}", "one of: " + ", ".join(layouts))
+    layout = layouts[kind]
+    _sweep_unknown(r, tables, layout)
+    raw = {name: dict(r.table(tables, (name,), required=False)) for name in _RAW_TABLES}
+    return Config(
+        source=source,
+        robot=_robot(r, robot_t, kind, layout),
+        encoder=_encoder(r, tables),
+        sampling=_sampling(r, tables),
+        uncertainty=_uncertainty(r, tables),
+        initial=_initial(r, tables, layout),
+        tracker=_tracker(r, tables, layout),
+        log=_log(r, tables, layout),
+        meta=raw["meta"],
+        simulator=raw["simulator"],
+        raw_hash=raw_hash,
+    )
