@@ -97,7 +97,9 @@ def enclose_flow(
         empty |= dead
         xu = x0 + mul(t, v0) + mul(t2, fg)
         vu = v0 + mul(t, fg)
-        ok = np.all(interior(xu, xg), axis=-1) & np.all(interior(vu, vg), axis=-1) & ~dead
+        # an unbounded box is trivially "inside" another: only finite ones prove anything
+        finite = np.all(np.isfinite(xu.lo) & np.isfinite(xu.hi) & np.isfinite(vu.lo) & np.isfinite(vu.hi), axis=-1)
+        ok = np.all(interior(xu, xg), axis=-1) & np.all(interior(vu, vg), axis=-1) & finite & ~dead
         iterations += (todo & ~dead).astype(np.int32)
         newly = todo & ok
         extra += (proved & ~dead).astype(np.int32)
