@@ -47,6 +47,10 @@ def mul(a, b) -> Interval:
     doubly unbounded one, which is set to 0.
     """
     a, b = _pair(a, b)
+    if b.lo is b.hi and not np.isinf(a.lo).any() and not np.isinf(a.hi).any():
+        return _mul_point(a, b.lo)
+    if a.lo is a.hi and not np.isinf(b.lo).any() and not np.isinf(b.hi).any():
+        return _mul_point(b, a.lo)
     with np.errstate(invalid="ignore", over="ignore"):
         p1 = a.lo * b.lo
         p2 = a.lo * b.hi
@@ -62,9 +66,24 @@ def mul(a, b) -> Interval:
     return Interval._unsafe(down(lo), up(hi))
 
 
+def _mul_point(a: Interval, c: np.ndarray) -> Interval:
+    """``a * c`` for a point array ``c`` and a bounded ``a``: two products, not four.
+
+    Used when an operand was built as a point (its two bound arrays are one
+    object), e.g. a float preconditioner; NaN (empty) propagates.
+    """
+    with np.errstate(invalid="ignore", over="ignore"):
+        p1 = a.lo * c
+        p2 = a.hi * c
+    return Interval._unsafe(down(np.minimum(p1, p2)), up(np.maximum(p1, p2)))
+
+
 def scale(a, c: float) -> Interval:
     """``c * a`` for an exact float scalar ``c`` (one product per bound)."""
     a = as_interval(a)
+    if c == 0:  # {0} for every non-empty a, also unbounded ones (0 * inf would be NaN)
+        z = np.where(np.isnan(a.lo), np.nan, 0.0)
+        return Interval._unsafe(z, z.copy())
     if c >= 0:
         return Interval._unsafe(down(a.lo * c), up(a.hi * c))
     return Interval._unsafe(down(a.hi * c), up(a.lo * c))

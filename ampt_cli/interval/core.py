@@ -83,10 +83,14 @@ class Interval:
         return len(self.lo)
 
     def __getitem__(self, key) -> "Interval":
-        return Interval._unsafe(self.lo[key], self.hi[key])
+        lo = self.lo[key]
+        # a point keeps one array for both bounds (arithmetic's fast path)
+        return Interval._unsafe(lo, lo if self.lo is self.hi else self.hi[key])
 
     def __setitem__(self, key, value) -> None:
         value = as_interval(value)
+        if self.lo is self.hi:  # a point sharing one array (as_interval): writing lo would also write hi
+            self.lo, self.hi = self.lo.copy(), self.hi.copy()
         self.lo[key] = value.lo
         self.hi[key] = value.hi
 

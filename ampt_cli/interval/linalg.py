@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ampt_cli.interval.arithmetic import div, isum, mul, sub
+from ampt_cli.interval.arithmetic import isum, mul, sub
 from ampt_cli.interval.core import Interval, as_interval, stack
+from ampt_cli.interval.reverse import mul_rev
 from ampt_cli.interval.setops import interior, intersect, mid
 
 __all__ = [
@@ -60,6 +61,13 @@ def point_inverse(m: np.ndarray) -> np.ndarray:
     """
     m = np.asarray(m, dtype=np.float64)
     n = m.shape[-1]
+    if n == 2:  # closed form: the batched LAPACK call costs more than the arithmetic
+        a, b, c, d = m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1]
+        with np.errstate(all="ignore"):
+            det = a * d - b * c
+            inv = np.stack([np.stack([d, -b], -1), np.stack([-c, a], -1)], -2) / det[..., None, None]
+        good = np.isfinite(det) & (np.abs(det) > 1e-300) & np.all(np.isfinite(inv), axis=(-2, -1))
+        return np.where(good[..., None, None], inv, np.eye(2))
     eye = np.broadcast_to(np.eye(n), m.shape)
     finite = np.all(np.isfinite(m), axis=(-2, -1))
     safe = np.where(finite[..., None, None], m, eye)
@@ -72,7 +80,8 @@ def point_inverse(m: np.ndarray) -> np.ndarray:
 
 
 def _precondition(a: Interval, r: Interval) -> tuple[Interval, Interval]:
-    c = Interval._unsafe(*(2 * (point_inverse(mid(a)),)))
+    inv = point_inverse(mid(a))
+    c = Interval._unsafe(inv, inv)  # a point matrix: mul takes its two-product path
     return matmul(c, a), matvec(c, r)
 
 
@@ -102,7 +111,8 @@ def gauss_seidel(a, r, x, precondition: bool = True, sweeps: int = 1) -> Interva
             for j in range(n):
                 if j != i:
                     s = sub(s, mul(a[..., i, j], x[..., j]))
-            x[..., i] = intersect(x[..., i], div(s, a[..., i, i]))
+            # {t : a_ii' t = s'}: like s / a_ii, but the whole line when both contain 0
+            x[..., i] = mul_rev(a[..., i, i], s, x[..., i])
     _spread_empty(x)
     return x
 
@@ -150,7 +160,7 @@ def newton_step(f_mid, jac, x, x_mid, sweeps: int = NEWTON_DEFAULTS["sweeps"]) -
             for j in range(n):
                 if j != i:
                     s = sub(s, mul(a[..., i, j], d[..., j]))
-            q = div(s, a[..., i, i])
+            q = mul_rev(a[..., i, i], s)
             image[..., i] = q
             d[..., i] = intersect(d[..., i], q)
     new_image = image + xm

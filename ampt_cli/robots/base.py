@@ -56,6 +56,12 @@ class RobotModel(Protocol):
     def jac_params(self, x: Interval, q: Interval, xi: Interval) -> Interval:
         """∂f/∂ξ, ``(..., n, p)`` (for the centred form of the contraction)."""
 
+    def jac_q_dot(self, x: Interval, q: Interval, xi: Interval, dq: Interval) -> Interval:
+        """B·dq, ``(..., n)`` (robots with a sparse B do it cheaper than a matvec)."""
+
+    def lce_sensitivity(self, x: Interval, q: Interval, xi: Interval, dq: Interval, dxi: Interval) -> Interval:
+        """B·dq + (∂f/∂ξ)·dξ over the boxes, ``(..., n)`` (the centred form's linear terms)."""
+
     def fkm2_rhs(self, x: Interval, v: Interval, q: Interval, qd: Interval, xi: Interval) -> Interval:
         """b of FKM2, A ẍ + B q̈ = b (eq. 7): ``(..., n)``."""
 

@@ -159,6 +159,27 @@ class FiveBar:
         row2 = [zero, dl1[..., 1], zero, dl2[..., 1], dd[..., 1], zero, bd[..., 1]]
         return stack([stack(row1), stack(row2)], axis=-2)
 
+    def jac_q_dot(self, x, q, xi, dq) -> Interval:
+        """B·dq with B diagonal: ``(..., 2)`` (one product per leg, not a full matvec)."""
+        _, _, c, s, l1, px = self._legs(x, q, xi)
+        return mul(self._b_diag(x, c, s, l1, px), dq)
+
+    def lce_sensitivity(self, x, q, xi, dq, dxi) -> Interval:
+        """B·dq + (∂f/∂ξ)·dξ over the boxes, using the sparsity of ∂f/∂ξ.
+
+        Leg i depends on l_i1, l_i2, d and δi only, and ∂fi/∂δi = ∂fi/∂qi, so
+        the term is B_ii (dq_i + dδ_i) + ∂fi/∂l_i1 dl_i1 + ∂fi/∂l_i2 dl_i2 + si ui dd.
+        """
+        xi, dxi = as_interval(xi), as_interval(dxi)
+        u, v, c, s, l1, px = self._legs(x, q, xi)
+        bd = self._b_diag(x, c, s, l1, px)
+        y = as_interval(x)[..., 1:2]
+        dl1 = scale(mul(px, c) + mul(y, s) - l1, -2.0)
+        dl2 = scale(xi[..., 2:4], -2.0)
+        dd = stack([u[..., 0], -u[..., 1]])
+        d_d = dxi[..., 4:5]
+        return mul(bd, as_interval(dq) + dxi[..., 5:7]) + mul(dl1, dxi[..., 0:2]) + mul(dl2, dxi[..., 2:4]) + mul(dd, d_d)
+
     def fkm2_rhs(self, x, v, q, qd, xi) -> Interval:
         """b of FKM2 (eq. 7), b = -(Ȧ ẋ + Ḃ q̇)::
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ampt_cli.interval import Interval, gauss_seidel, matvec, mid, newton_step, split
+from ampt_cli.interval import Interval, gauss_seidel, mid, newton_step, split
 from ampt_cli.robots.base import RobotModel
 
 __all__ = ["CellContraction", "contract_cells", "cut_cells"]
@@ -67,9 +67,7 @@ def _newton(robot: RobotModel, x: Interval, q: Interval, xi: Interval):
     """
     xm, qm, pm = mid(x), mid(q), mid(xi)
     f0 = robot.lce(_point(xm), _point(qm), _point(pm))
-    jb = robot.jac_q(x, q, xi)
-    jp = robot.jac_params(x, q, xi)
-    f_mid = f0 + matvec(jb, q - _point(qm)) + matvec(jp, xi - _point(pm))
+    f_mid = f0 + robot.lce_sensitivity(x, q, xi, q - _point(qm), xi - _point(pm))
     return newton_step(f_mid, robot.jac_x(x, q, xi), x, xm)
 
 
@@ -118,7 +116,7 @@ def contract_cells(
         unique |= proved
     v = v_pred[:, None, :].broadcast_to(x.shape).copy()
     a = robot.jac_x(x, qb, xi)
-    rhs = -matvec(robot.jac_q(x, qb, xi), qdb)
+    rhs = -robot.jac_q_dot(x, qb, xi, qdb)
     v = gauss_seidel(a, rhs, v)
     v = gauss_seidel(a, rhs, v)
     alive = ~np.any(np.isnan(x.lo), axis=-1) & ~np.any(np.isnan(v.lo), axis=-1)

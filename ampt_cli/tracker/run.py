@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 
 from ampt_cli.inclusion import enclose_flow
-from ampt_cli.interval import Interval, gauss_seidel, intersect, matvec, max_width
+from ampt_cli.interval import Interval, gauss_seidel, intersect, max_width
 from ampt_cli.joints import JointDomains
 from ampt_cli.robots.base import RobotModel
 from ampt_cli.tracker.contraction import contract_cells
@@ -82,7 +82,7 @@ def acceleration_enclosure(robot: RobotModel, params: Interval, q, qd, qdd, tau,
     def accel(x: Interval, v: Interval) -> Interval:
         ddm = robot.ddm_acc(x, q, qd, qdd, tau, params, eps_w)
         a = robot.jac_x(x, q, params)
-        rhs = robot.fkm2_rhs(x, v, q, qd, params) - matvec(robot.jac_q(x, q, params), qdd)
+        rhs = robot.fkm2_rhs(x, v, q, qd, params) - robot.jac_q_dot(x, q, params, qdd)
         return gauss_seidel(a, rhs, ddm)
 
     return accel
