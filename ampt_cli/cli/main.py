@@ -31,3 +31,8 @@ def _root(
 ) -> None:
     """Certify the pose and assembly mode of a parallel robot from its logs."""
     STATE.debug = debug
+    # Overflow to inf and NaN (empty) are expected values of the interval
+    # core, not events worth a warning on the user's terminal.
+    import numpy as np
+
+    np.seterr(all="ignore")

@@ -161,7 +161,8 @@ def split(a, n: int, axis_index: int) -> Interval:
     a = as_interval(a)
     lo = a.lo[..., axis_index]
     hi = a.hi[..., axis_index]
-    cuts = [lo + (hi - lo) * (j / n) for j in range(n + 1)]
+    with np.errstate(invalid="ignore"):  # empty rows stay NaN
+        cuts = [lo + (hi - lo) * (j / n) for j in range(n + 1)]
     cuts[0], cuts[-1] = lo, hi  # exact ends
     out_lo = np.broadcast_to(a.lo, (n,) + a.shape).copy()
     out_hi = np.broadcast_to(a.hi, (n,) + a.shape).copy()

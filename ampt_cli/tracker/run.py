@@ -193,6 +193,11 @@ def track_batch(
                 "time": t,
                 "x_lo": xn.lo[j, 0], "x_hi": xn.hi[j, 0], "y_lo": xn.lo[j, 1], "y_hi": xn.hi[j, 1],
                 "vx_lo": vn.lo[j, 0], "vx_hi": vn.hi[j, 0], "vy_lo": vn.lo[j, 1], "vy_hi": vn.hi[j, 1],
+                # Algorithm 1's enclosure of the whole step [t_{k-1}, t_k]
+                "xw_lo": flow.x_whole.lo[j, 0], "xw_hi": flow.x_whole.hi[j, 0],
+                "yw_lo": flow.x_whole.lo[j, 1], "yw_hi": flow.x_whole.hi[j, 1],
+                "vxw_lo": flow.v_whole.lo[j, 0], "vxw_hi": flow.v_whole.hi[j, 0],
+                "vyw_lo": flow.v_whole.lo[j, 1], "vyw_hi": flow.v_whole.hi[j, 1],
                 "pred_pose_width": float(w_pred_x[j]),
                 "pred_vel_width": float(w_pred_v[j]),
                 "pose_width": float(wx[j]),
