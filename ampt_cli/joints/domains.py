@@ -5,11 +5,17 @@ interval ``e`` (the true angle is ``q_read + e``; ``e = [-1, 1]`` count for
 the paper's reading, ``[0, 1]`` count for truncating encoders, ``[-1/2, 1/2]``
 for rounding ones):
 
-- q̇ over the step: the hull of the central differences at ``k-1`` and ``k``
-  (eq. 34 at both ends; at one end only it misses the true q̇(t) inside the
-  step), each with its encoder error;
-- q̈ over the step: the hull of the second differences at ``k-1`` and ``k``
-  (eq. 35) with their encoder error;
+- q̇ over the step: a central difference is exactly the mean of q̇ over
+  [t_{j-1}, t_{j+1}]; if q̇ is monotone over [t_{k-3}, t_{k+2}], every q̇(t) of
+  the step lies between the means over [t_{k-3}, t_{k-1}] and [t_k, t_{k+2}],
+  i.e. between the central differences at k-2 and k+1.  The domain is the
+  hull of the central differences at k-2 .. k+1, each with its encoder
+  error.  The paper's eq. 34 at k alone misses q̇(t) inside the step; the
+  hull at k-1 and k (the issue's first choice) still missed it by 15 % when
+  a simulated move stopped at 300 rad/s², where q̈ changes within one sample;
+- q̈ over the step: the second difference is a weighted (hat-shaped) mean of
+  q̈ over [t_{j-1}, t_{j+1}], so the same argument gives the hull of the
+  second differences at k-2 .. k+1 (eq. 35) with their encoder error;
 - q over the step: the hull of ``q(k-1)``, ``q(k)`` (eq. 33) plus ``e``,
   widened by ``max|q̈| h²/8``, the overshoot of a velocity reversal inside the
   step;
@@ -18,9 +24,11 @@ for rounding ones):
 
 Every difference is evaluated in interval arithmetic from the logged floats
 and the actual time stamps, writing each encoder error once so the dependency
-effect does not widen it.  The first tracked step (``k = 1``) has no central
-difference at ``k-1 = 0`` and uses the one at ``k`` alone; the last sample
-has none, so a recording of N samples gives steps ``1 .. N-2``.
+effect does not widen it.  Where the window runs past the recording's ends
+it is clipped (the first and last steps use the differences that exist);
+the velocity at the end of the step, t_k, is bracketed by the differences at
+k-1 .. k+1.  A recording of N samples gives steps ``1 .. N-3`` (the last
+step needs q(k+2)).
 """
 
 from __future__ import annotations
@@ -38,7 +46,7 @@ __all__ = ["JointDomains", "encoder_error", "joint_domains", "torque_bound"]
 
 @dataclass(frozen=True)
 class JointDomains:
-    """Enclosures for the steps ``k = 1 .. N-2`` of one recording.
+    """Enclosures for the steps ``k = 1 .. N-3`` of one recording.
 
     All intervals have shape ``(K, m)`` (K steps, m joints), ``h`` and
     ``time`` shape ``(K,)``.
@@ -129,15 +137,23 @@ def joint_domains(
     q = np.asarray(q, dtype=np.float64)
     tau = np.asarray(tau, dtype=np.float64)
     n = len(time)
-    if n < 3:
-        raise ValueError("a recording needs at least 3 samples")
+    if n < 4:
+        raise ValueError("a recording needs at least 4 samples")
     k_all = np.arange(1, n - 1)
-    vel, acc = _central(q, time, e, k_all)  # at samples 1 .. N-2
-    steps = np.arange(1, n - 1)  # step k: from k-1 to k
-    prev = np.maximum(steps - 1, 1) - 1  # index into vel/acc of sample max(k-1, 1)
-    cur = steps - 1
-    qd_step = hull(vel[prev], vel[cur])
-    qdd_step = hull(acc[prev], acc[cur])
+    vel, acc = _central(q, time, e, k_all)  # at samples 1 .. N-2 (index j -> sample j+1)
+    steps = np.arange(1, n - 2)  # step k: from k-1 to k
+
+    def window(first: int, last: int, what: Interval) -> Interval:
+        # hull of the differences at samples k+first .. k+last, clipped to 1 .. N-2
+        out = None
+        for off in range(first, last + 1):
+            j = np.clip(steps + off, 1, n - 2) - 1
+            out = what[j] if out is None else hull(out, what[j])
+        return out
+
+    qd_step = window(-2, 1, vel)
+    qdd_step = window(-2, 1, acc)
+    qd_end = window(-1, 1, vel)
     h = sub(_point(time[steps]), _point(time[steps - 1]))
     # position: hull of the endpoints, plus encoder error, plus the overshoot
     # of a velocity reversal, max|q̈| h² / 8
@@ -157,5 +173,5 @@ def joint_domains(
         qdd_step=qdd_step,
         tau_step=tau_step,
         q_end=add(_point(q[steps]), e),
-        qd_end=vel[cur],
+        qd_end=qd_end,
     )
