@@ -60,7 +60,7 @@ def test_dextar_loads(dextar_toml):
     assert cfg.robot.kind == "fivebar"
     assert set(cfg.robot.geometry) == {"l11", "l21", "l12", "l22", "d", "delta1", "delta2"}
     assert set(cfg.robot.dynamics) == {"zz1", "zz2", "mp", "fs1", "fs2", "off1", "off2"}
-    assert cfg.robot.working_modes == (-1, 1)
+    assert cfg.robot.working_modes == (1, -1)
     assert cfg.encoder.counts_per_rev == 34000 and cfg.encoder.reading == "pm1"
     assert cfg.uncertainty.torque_percent == 10.0
     assert cfg.tracker.kmax == 10 and cfg.tracker.pose_split == (4, 4)
@@ -353,7 +353,7 @@ def test_initial_box_wrong_dimension(variant, old, new, key):
 
 
 def test_working_modes_must_be_signs(variant):
-    bad = variant("working_modes = [-1, 1]", "working_modes = [-1, 0]")
+    bad = variant("working_modes = [1, -1]", "working_modes = [1, 0]")
     expect_error(bad, f"{bad}: robot.working_modes[1]: got 0 (expected +1 or -1)")
 
 

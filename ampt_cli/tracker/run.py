@@ -3,10 +3,10 @@
 Per step k (from sample k-1 to k), for every run still going:
 
 1. predict: Algorithm 1 on ẍ ∈ [FKM2] ∩ [DDM-acc] (eq. 28) with the step's
-   joint and torque domains; the DDM box is contracted by FKM2,
-   A ẍ = b - B q̈, with Gauss-Seidel, which is the intersection;
+   joint and torque domains;
 2. contract: sub-paving contraction of the end-of-step boxes with the loop
-   closure for [q]_k and FKM1 for [q̇]_k (eqs. 29-32).
+   closure for [q]_k and FKM1 for [q̇]_k (eqs. 29-32)
+(both in ``tracker/step.py``).
 
 A run stops with ``empty`` when the models and bounds contradict each other
 (an empty acceleration enclosure, or no surviving cell), with ``diverged``
@@ -23,14 +23,14 @@ from typing import Callable
 
 import numpy as np
 
-from ampt_cli.inclusion import enclose_flow
-from ampt_cli.interval import Interval, gauss_seidel, intersect, max_width
+from ampt_cli.interval import Interval, max_width
 from ampt_cli.joints import JointDomains
 from ampt_cli.robots.base import RobotModel
 from ampt_cli.tracker.contraction import contract_cells
+from ampt_cli.tracker.step import StepInput, generic_step
 from ampt_cli.tracker.verdict import RunOutcome, StepLog
 
-__all__ = ["RunSpec", "TrackOptions", "track_batch", "acceleration_enclosure"]
+__all__ = ["RunSpec", "TrackOptions", "track_batch"]
 
 RUNNING, SUCCESS, DIVERGED, EMPTY = 0, 1, 2, 3
 
@@ -60,6 +60,7 @@ class TrackOptions:
     pose_split: tuple[int, ...] = (4, 4)
     param_split: dict[int, int] = field(default_factory=dict)
     newton_iterations: int = 3
+    backend: str = "auto"  # "numpy" (reference), "fused" (the robot's compiled step), "auto"
 
     @classmethod
     def from_settings(cls, s, param_names) -> "TrackOptions":
@@ -74,18 +75,6 @@ class TrackOptions:
             param_split={index[k]: v for k, v in s.param_split.items()},
             newton_iterations=s.newton_iterations,
         )
-
-
-def acceleration_enclosure(robot: RobotModel, params: Interval, q, qd, qdd, tau, eps_w):
-    """F(x, ẋ) = [FKM2](x, ẋ) ∩ [DDM-acc](x, ẋ) for the step's domains (eq. 28)."""
-
-    def accel(x: Interval, v: Interval) -> Interval:
-        ddm = robot.ddm_acc(x, q, qd, qdd, tau, params, eps_w)
-        a = robot.jac_x(x, q, params)
-        rhs = robot.fkm2_rhs(x, v, q, qd, params) - robot.jac_q_dot(x, q, params, qdd)
-        return gauss_seidel(a, rhs, ddm)
-
-    return accel
 
 
 def _rows(a: Interval, idx) -> Interval:
@@ -111,6 +100,7 @@ def track_batch(
     """
     nr = len(runs)
     params = robot.params
+    stepper = _stepper(robot, options)
     x = Interval._unsafe(np.stack([r.x0.lo for r in runs]), np.stack([r.x0.hi for r in runs]))
     v = Interval._unsafe(np.stack([r.v0.lo for r in runs]), np.stack([r.v0.hi for r in runs]))
     q0 = Interval._unsafe(np.stack([r.q0.lo for r in runs]), np.stack([r.q0.hi for r in runs]))
@@ -145,42 +135,40 @@ def track_batch(
         h = Interval._unsafe(
             np.array([runs[r].domains.h.lo[k] for r in idx]), np.array([runs[r].domains.h.hi[k] for r in idx])
         )
-        accel = acceleration_enclosure(robot, params, q, qd, qdd, tau, eps_w[idx][:, None])
-        xa, va = _rows(x, idx), _rows(v, idx)
-        flow = enclose_flow(xa, va, h, accel, options.kmax, options.delta, options.epsilon)
-        x_pred = intersect(flow.x_end, flow.x_whole)
-        v_pred = intersect(flow.v_end, flow.v_whole)
+        inp = StepInput(
+            x=_rows(x, idx),
+            v=_rows(v, idx),
+            h=h,
+            q=q,
+            qd=qd,
+            qdd=qdd,
+            tau=tau,
+            q_end=_gather(runs, k, "q_end", active),
+            qd_end=_gather(runs, k, "qd_end", active),
+            eps_w=eps_w[idx],
+        )
+        res = stepper(params, inp, options)
+        inside = res.inside
+        x_pred, v_pred = res.x_pred, res.v_pred
         w_pred_x = max_width(x_pred)
         w_pred_v = max_width(v_pred)
-        cells = contract_cells(
-            robot,
-            x_pred,
-            v_pred,
-            _gather(runs, k, "q_end", active),
-            _gather(runs, k, "qd_end", active),
-            params,
-            options.pose_split,
-            options.param_split,
-            options.newton_iterations,
-        )
-        inside = robot.in_workspace(x_pred, params)
         for j, r in enumerate(idx):
             t = float(runs[r].domains.time[k])
             out = outcomes[r]
-            if flow.empty[j]:
+            if res.empty[j]:
                 status[r] = EMPTY
                 out.stop("empty", k + 1, t, "the acceleration enclosure is empty: models and bounds disagree")
                 continue
-            if not flow.proved[j]:
+            if not res.proved[j]:
                 status[r] = DIVERGED
                 out.stop("diverged", k + 1, t, f"no enclosure of the step proved in {options.kmax} inflations")
                 continue
-            if cells.alive[j] == 0:
+            if res.alive[j] == 0:
                 status[r] = EMPTY
                 out.stop("empty", k + 1, t, "no pose is consistent with the measured joints")
                 continue
-        xn = _keep(cells.x, x_pred, np.ones(len(idx), bool))
-        vn = _keep(cells.v, v_pred, np.ones(len(idx), bool))
+        xn = _keep(res.x, x_pred, np.ones(len(idx), bool))
+        vn = _keep(res.v, v_pred, np.ones(len(idx), bool))
         wx = max_width(xn)
         wv = max_width(vn)
         for j, r in enumerate(idx):
@@ -194,21 +182,21 @@ def track_batch(
                 "x_lo": xn.lo[j, 0], "x_hi": xn.hi[j, 0], "y_lo": xn.lo[j, 1], "y_hi": xn.hi[j, 1],
                 "vx_lo": vn.lo[j, 0], "vx_hi": vn.hi[j, 0], "vy_lo": vn.lo[j, 1], "vy_hi": vn.hi[j, 1],
                 # Algorithm 1's enclosure of the whole step [t_{k-1}, t_k]
-                "xw_lo": flow.x_whole.lo[j, 0], "xw_hi": flow.x_whole.hi[j, 0],
-                "yw_lo": flow.x_whole.lo[j, 1], "yw_hi": flow.x_whole.hi[j, 1],
-                "vxw_lo": flow.v_whole.lo[j, 0], "vxw_hi": flow.v_whole.hi[j, 0],
-                "vyw_lo": flow.v_whole.lo[j, 1], "vyw_hi": flow.v_whole.hi[j, 1],
+                "xw_lo": res.x_whole.lo[j, 0], "xw_hi": res.x_whole.hi[j, 0],
+                "yw_lo": res.x_whole.lo[j, 1], "yw_hi": res.x_whole.hi[j, 1],
+                "vxw_lo": res.v_whole.lo[j, 0], "vxw_hi": res.v_whole.hi[j, 0],
+                "vyw_lo": res.v_whole.lo[j, 1], "vyw_hi": res.v_whole.hi[j, 1],
                 "pred_pose_width": float(w_pred_x[j]),
                 "pred_vel_width": float(w_pred_v[j]),
                 "pose_width": float(wx[j]),
                 "vel_width": float(wv[j]),
                 "pose_efficiency": _efficiency(wx[j], w_pred_x[j]),
                 "vel_efficiency": _efficiency(wv[j], w_pred_v[j]),
-                "mode": int(cells.mode[j]),
-                "unique": bool(cells.unique[j]),
-                "cells": int(cells.alive[j]),
-                "near_type1": bool(cells.near_type1[j]),
-                "flow_iterations": int(flow.iterations[j]),
+                "mode": int(res.mode[j]),
+                "unique": bool(res.unique[j]),
+                "cells": int(res.alive[j]),
+                "near_type1": bool(res.near_type1[j]),
+                "flow_iterations": int(res.iterations[j]),
             }
             out.record(row, on_steps, r)
             if wx[j] > options.diverged_width or not inside[j]:
@@ -216,7 +204,7 @@ def track_batch(
                 why = "left the workspace" if not inside[j] else f"pose box wider than {options.diverged_width} m"
                 out.stop("diverged", k + 1, t, why)
             elif k == lengths[r] - 1:
-                ok = out.last_mode != 0 and cells.mode[j] != 0 and wx[j] <= options.success_width
+                ok = out.last_mode != 0 and res.mode[j] != 0 and wx[j] <= options.success_width
                 status[r] = SUCCESS if ok else DIVERGED
                 out.stop(
                     "success" if ok else "diverged",
@@ -231,6 +219,16 @@ def track_batch(
     for out in outcomes:
         out.finish()
     return outcomes
+
+
+def _stepper(robot: RobotModel, options: TrackOptions):
+    """The step function: the robot's compiled one when asked for and offered."""
+    fused = getattr(robot, "fused_step", None)
+    if options.backend == "numpy" or fused is None:
+        if options.backend == "fused":
+            raise ValueError("this robot model offers no fused step")
+        return lambda params, inp, opts: generic_step(robot, params, inp, opts)
+    return fused
 
 
 def _efficiency(after: float, before: float) -> float:
