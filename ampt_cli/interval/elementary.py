@@ -103,9 +103,17 @@ def iabs(a) -> Interval:
 
 
 def sign(a) -> Interval:
-    """Sign, as a set: [-1, 1] when ``a`` contains 0 (Coulomb friction, eq. 38)."""
+    """Set-valued sign for Coulomb friction (eq. 38): [-1, 1] whenever ``a`` contains 0.
+
+    At zero velocity dry friction can take any value in [-Fs, Fs], so the
+    sign of 0 is the whole [-1, 1], not the point 0 of IEEE 1788's ``sign``
+    (which gives [0, 1] on [0, c]); ours contains the standard's result.
+    """
     a = as_interval(a)
-    return Interval._unsafe(np.sign(a.lo), np.sign(a.hi))
+    lo = np.where(a.lo > 0, 1.0, -1.0)
+    hi = np.where(a.hi < 0, -1.0, 1.0)
+    dead = np.isnan(a.lo)
+    return Interval._unsafe(np.where(dead, np.nan, lo), np.where(dead, np.nan, hi))
 
 
 def imin(a, b) -> Interval:
