@@ -156,7 +156,7 @@ class Interval:
     def _inconclusive(self, *_args):
         raise InconclusiveError(
             "comparing intervals has no certain answer; use interval.certainly_* / possibly_* "
-            "(e.g. certainly_lt, possibly_eq, subset, contains)"
+            "(e.g. certainly_lt, certainly_pos, possibly_zero, subset, contains)"
         )
 
     __eq__ = __ne__ = __lt__ = __le__ = __gt__ = __ge__ = __bool__ = _inconclusive
