@@ -94,6 +94,16 @@ def prepare_run(
     )
 
 
+def initial_box_message(log: str, spec: RunSpec, rec: Recording) -> str:
+    """The one line for an initial box that no pose of the first joint sample fits."""
+    box = ", ".join(f"[{lo:g}, {hi:g}]" for lo, hi in zip(spec.x0.lo, spec.x0.hi))
+    q = ", ".join(f"{v:.6g}" for v in rec.q[0])
+    return (
+        f"{log}: the initial pose box {box} m holds no pose consistent with the first joint sample "
+        f"q = ({q}) rad (expected [initial] pose, the log's overlay or --x0 to contain the start pose)"
+    )
+
+
 def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds: float) -> dict[str, Any]:
     """The ``summary.json`` content (keys documented in docs/tracker.md)."""
     d = outcome.to_dict()
@@ -145,6 +155,8 @@ def track_log(
     t0 = time.perf_counter()
     (outcome,) = track_batch(robot, [spec], options, progress=progress)
     seconds = time.perf_counter() - t0
+    if outcome.verdict == "empty" and outcome.stop_step == 0:
+        raise InputError(initial_box_message(str(log_path), spec, rec))
     summary = summary_of(outcome, cfg, robot, rec, seconds)
     result = TrackResult(log=str(log_path), outcome=outcome, summary=summary)
     if out_dir is not None:
