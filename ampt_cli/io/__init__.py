@@ -1,0 +1,25 @@
+"""Recordings: CSV / Parquet / MAT v4, v5, v7.3 into a checked :class:`Recording`.
+
+The format is chosen by content (:func:`detect_format`); columns are mapped
+by name or position (:mod:`ampt_cli.io.columns`); values and sampling are
+checked (:mod:`ampt_cli.io.checks`); angles are converted to rad and counters
+unwrapped (:mod:`ampt_cli.io.units`).  Every problem is one ``LogError`` line
+naming the file, row and column.
+"""
+
+from .checks import DEGREES_SUSPECT_RAD, MAX_JOINT_STEP_RAD, SATURATION_MARGIN
+from .detect import detect_format
+from .recording import Recording, read_recording
+from .units import ANGLE_UNITS, TORQUE_UNITS, unwrap_counts
+
+__all__ = [
+    "Recording",
+    "read_recording",
+    "detect_format",
+    "unwrap_counts",
+    "MAX_JOINT_STEP_RAD",
+    "DEGREES_SUSPECT_RAD",
+    "SATURATION_MARGIN",
+    "ANGLE_UNITS",
+    "TORQUE_UNITS",
+]
