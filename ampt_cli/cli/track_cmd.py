@@ -49,10 +49,17 @@ def track(
     plot: bool = typer.Option(False, "--plot", help="Also write PNG figures (boxes, widths, efficiency)."),
     json_out: bool = typer.Option(False, "--json", help="Print summary.json to stdout instead of the table."),
     set_: Optional[list[str]] = SET_OPTION,
+    method: str = typer.Option(
+        "dynamics",
+        "--method",
+        help="dynamics (the paper), or a baseline: vmax, amax (bounds: baselines.vmax, baselines.amax "
+        "of the config, e.g. --set baselines.vmax=1.0), newton (point Newton, no certificate: exit 3). "
+        "See docs/compare.md.",
+    ),
 ) -> None:
     """Track LOG and certify its pose and assembly mode (exit 0 success, 3 diverged, 4 empty)."""
+    from ampt_cli.compare import track_method
     from ampt_cli.config import parse_overrides
-    from ampt_cli.pipeline import track_log
 
     with_json = json_out
     if fmt not in ("parquet", "csv"):
@@ -69,9 +76,10 @@ def track(
         disable=with_json or not console.is_terminal,
     ) as bar:
         task = bar.add_task("track", total=None)
-        result = track_log(
+        result = track_method(
             log,
             config,
+            method=method,
             tau_percent=tau,
             x0=parse_box(x0, "--x0"),
             v0=parse_box(v0, "--v0"),
@@ -86,14 +94,19 @@ def track(
         import json
 
         typer.echo(json.dumps(result.to_dict(), indent=2, default=str))
+    elif method == "newton":
+        from ampt_cli.cli.compare_cmd import print_newton_summary
+
+        print_newton_summary(s, result.files)
     else:
         _print_summary(s, result.files)
-    raise typer.Exit(EXIT_CODES[result.verdict])
+    raise typer.Exit(EXIT_CODES.get(result.verdict, EXIT_CODES["diverged"]))  # newton: nothing certified
 
 
 def _print_summary(s: dict, files: dict) -> None:
     out = Console()
-    t = Table(title=f"{s['name']}: {SYMBOLS[s['verdict']]} {s['verdict']}", show_header=False)
+    method = f" ({s['method']})" if s.get("method") else ""  # a baseline (ampt_cli/compare.py)
+    t = Table(title=f"{s['name']}: {SYMBOLS[s['verdict']]} {s['verdict']}{method}", show_header=False)
     t.add_row("reason", s["reason"] or "-")
     t.add_row("start mode", _mode(s["start_mode"]))
     t.add_row("final mode", _mode(s["final_mode"]))

@@ -23,6 +23,7 @@ __all__ = [
     "InitialSettings",
     "TrackerSettings",
     "LogSettings",
+    "BaselineSettings",
     "Config",
 ]
 
@@ -123,6 +124,21 @@ class LogSettings:
 
 
 @dataclass(frozen=True)
+class BaselineSettings:
+    """``[baselines]``: the bounds the baseline trackers assume (``ampt compare``,
+    ``ampt track --method``).
+
+    ``vmax`` (m/s) bounds each pose-velocity component for Merlet's tracker
+    (the paper's eq. 2), ``amax`` (m/s²) each pose-acceleration component for
+    the acceleration-bound tracker (eqs. 3-4).  Enclosures of the decimal
+    text; the trackers use the upper bound.
+    """
+
+    vmax: Bounds = (1.5, 1.5)
+    amax: Bounds = (60.0, 60.0)
+
+
+@dataclass(frozen=True)
 class Config:
     """A whole validated configuration (main file merged with an overlay)."""
 
@@ -137,3 +153,4 @@ class Config:
     meta: dict[str, Any] = field(default_factory=dict)
     simulator: dict[str, Any] = field(default_factory=dict)  # validated by ampt_cli.simulate
     raw_hash: str = ""  # sha256 of the merged raw tables (for summary.json)
+    baselines: BaselineSettings = field(default_factory=BaselineSettings)

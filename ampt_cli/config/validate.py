@@ -20,6 +20,7 @@ from typing import Any
 
 from ampt_cli.config._reader import MISSING, Origins, Reader, enclose_interval, type_name
 from ampt_cli.config.schema import (
+    BaselineSettings,
     Config,
     EncoderSettings,
     InitialSettings,
@@ -45,7 +46,7 @@ ENCODER_READINGS = ("pm1", "floor", "round")
 ANGLE_UNITS = ("rad", "deg", "counts")
 TORQUE_UNITS = ("N*m", "N.m", "Nm")  # all mean newton-metre; stored as "N*m"
 
-_SECTIONS = ("robot", "encoder", "sampling", "uncertainty", "initial", "tracker", "log")
+_SECTIONS = ("robot", "encoder", "sampling", "uncertainty", "initial", "tracker", "log", "baselines")
 _RAW_TABLES = ("meta", "simulator")  # free content, validated elsewhere
 
 
@@ -89,6 +90,7 @@ def _sweep_unknown(r: Reader, tables: Mapping, layout: RobotLayout) -> None:
         "initial": _fields(InitialSettings),
         "tracker": _fields(TrackerSettings),
         "log": _fields(LogSettings),
+        "baselines": _fields(BaselineSettings),
     }
     nested = {
         ("robot", "geometry"): layout.geometry,
@@ -245,6 +247,24 @@ def _log(r: Reader, tables: Mapping, layout: RobotLayout) -> LogSettings:
     return LogSettings(time, columns["joints"], columns["torques"], angle_unit, "N*m", counter_bits, min_samples)
 
 
+def _baselines(r: Reader, tables: Mapping) -> BaselineSettings:
+    """``[baselines]`` (optional): vmax (m/s) and amax (m/s²), each > 0."""
+    p = ("baselines",)
+    t = r.table(tables, p, required=False)
+    out = {}
+    for name, what in (("vmax", "a speed > 0 m/s"), ("amax", "an acceleration > 0 m/s^2")):
+        path = (*p, name)
+        raw = t.get(name, MISSING)
+        if raw is MISSING:
+            out[name] = _default(BaselineSettings, name)
+            continue
+        v = r.number(raw, path)
+        if v <= 0:
+            r.fail(path, f"{v} is not positive", what)
+        out[name] = enclose_decimal(v)
+    return BaselineSettings(**out)
+
+
 def build_config(
     tables: Mapping[str, Any],
     *,
@@ -292,6 +312,7 @@ def build_config(
         initial=_initial(r, tables, layout),
         tracker=_tracker(r, tables, layout),
         log=_log(r, tables, layout),
+        baselines=_baselines(r, tables),
         meta=raw["meta"],
         simulator=raw["simulator"],
         raw_hash=raw_hash,

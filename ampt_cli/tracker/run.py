@@ -61,6 +61,11 @@ class TrackOptions:
     param_split: dict[int, int] = field(default_factory=dict)
     newton_iterations: int = 3
     backend: str = "auto"  # "numpy" (reference), "fused" (the robot's compiled step), "auto"
+    # the prediction of step 1: "dynamics" (Algorithm 1, the paper), or the
+    # baselines of tracker/baselines.py, "vmax" (eq. 2) and "amax" (eqs. 3-4)
+    method: str = "dynamics"
+    vmax: float = 1.5  # m/s, componentwise pose-velocity bound of "vmax"
+    amax: float = 60.0  # m/s², componentwise pose-acceleration bound of "amax"
 
     @classmethod
     def from_settings(cls, s, param_names) -> "TrackOptions":
@@ -222,7 +227,12 @@ def track_batch(
 
 
 def _stepper(robot: RobotModel, options: TrackOptions):
-    """The step function: the robot's compiled one when asked for and offered."""
+    """The step function: the robot's compiled one when asked for and offered;
+    a baseline's (``tracker/baselines.py``) when ``options.method`` names one."""
+    if options.method != "dynamics":
+        from ampt_cli.tracker.baselines import baseline_stepper
+
+        return baseline_stepper(robot, options)
     fused = getattr(robot, "fused_step", None)
     if options.backend == "numpy" or fused is None:
         if options.backend == "fused":

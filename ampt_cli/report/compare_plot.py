@@ -1,0 +1,107 @@
+"""One PNG of several methods' pose tracks over the workspace (``ampt compare --plot``).
+
+One panel per method, on common axes: the pose boxes of an interval method
+(coloured by their certified mode, as ``boxes.png``) or the points of the
+newton tracker (coloured by the sign of det A it claims), the true path when
+a truth file is known (black dashes), and the Type 2 locus (black line, the
+zero contour of ``robot.type2_field``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no screen
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+
+from ampt_cli.report.atomic import atomic_path  # noqa: E402
+
+__all__ = ["plot_compare", "plot_tracks"]
+
+_MODE_COLOURS = {1: "tab:blue", -1: "tab:red", 0: "tab:gray"}
+_MARGIN = 0.03  # m around the paths: wider boxes are cut at the frame
+
+
+def _centres(rows: list[dict], boxes: bool) -> np.ndarray:
+    if boxes:
+        return np.array([[0.5 * (r["x_lo"] + r["x_hi"]), 0.5 * (r["y_lo"] + r["y_hi"])] for r in rows])
+    return np.array([[r["x"], r["y"]] for r in rows])
+
+
+def _limits(panels, truth) -> tuple[np.ndarray, np.ndarray]:
+    pts = [_centres(rows, boxes) for _, rows, boxes in panels if rows]
+    if truth is not None and truth.x is not None:
+        pts.append(np.stack([truth.x, truth.y], axis=-1))
+    allp = np.concatenate(pts) if pts else np.zeros((1, 2))
+    allp = allp[np.all(np.isfinite(allp), axis=1)]
+    # newton may wander far off: frame the middle 98 % of the points
+    lo = np.percentile(allp, 1, axis=0) - _MARGIN
+    hi = np.percentile(allp, 99, axis=0) + _MARGIN
+    half = 0.5 * np.max(hi - lo)  # a square frame: equal axes without thin panels
+    centre = 0.5 * (lo + hi)
+    return centre - half, centre + half
+
+
+def plot_tracks(path: Path, panels, robot, title: str, truth=None, subtitles=None) -> str:
+    """Write one figure, one panel per ``(label, rows, boxes)``; returns its path.
+
+    ``rows`` are an interval tracker's step rows (``boxes=True``: ``x_lo ..
+    y_hi, mode``) or the newton rows (``x, y, mode``); ``truth`` a
+    ``compare.Truth`` or None.
+    """
+    n = len(panels)
+    ncols = 1 if n == 1 else 2
+    nrows = (n + ncols - 1) // ncols
+    fig, axes = plt.subplots(nrows, ncols, figsize=(5.2 * ncols, 4.6 * nrows), squeeze=False, sharex=True, sharey=True)
+    lo, hi = _limits(panels, truth)
+    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 240), np.linspace(lo[1], hi[1], 240))
+    field = getattr(robot, "type2_field", None)
+    det = field(gx, gy) if field is not None else None
+    for k, (label, rows, boxes) in enumerate(panels):
+        ax = axes[k // ncols][k % ncols]
+        if rows and boxes:
+            rects = [Rectangle((r["x_lo"], r["y_lo"]), r["x_hi"] - r["x_lo"], r["y_hi"] - r["y_lo"]) for r in rows]
+            colours = [_MODE_COLOURS[int(r["mode"])] for r in rows]
+            ax.add_collection(PatchCollection(rects, facecolor="none", edgecolor=colours, linewidth=0.6))
+        elif rows:
+            c = _centres(rows, False)
+            ax.plot(c[:, 0], c[:, 1], color="0.7", linewidth=0.6, zorder=1)
+            ax.scatter(c[:, 0], c[:, 1], s=6, c=[_MODE_COLOURS[int(r["mode"])] for r in rows], zorder=2)
+        if truth is not None and truth.x is not None:
+            ax.plot(truth.x, truth.y, "k--", linewidth=0.8, label="truth")
+            ax.legend(fontsize=7, loc="best")
+        if det is not None and np.nanmin(det) < 0 < np.nanmax(det):
+            ax.contour(gx, gy, det, levels=[0.0], colors="k", linewidths=1.2)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal")
+        ax.set_title(subtitles[k] if subtitles else label, fontsize=8)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    for k in range(n, nrows * ncols):
+        axes[k // ncols][k % ncols].set_visible(False)
+    fig.suptitle(f"{title}: blue +1, red -1, grey undecided; black line: Type 2 locus", fontsize=9)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def _mode(m: int) -> str:
+    return {1: "+1", -1: "-1"}.get(int(m), "none")
+
+
+def plot_compare(path: Path, result, robot) -> str:
+    """The figure of a ``compare.CompareResult``: one panel per method."""
+    panels, subtitles = [], []
+    for m in result.methods:
+        panels.append((m.method, m.rows, m.certified))
+        right = "" if m.mode_right is None else (", right" if m.mode_right else ", WRONG")
+        subtitles.append(f"{m.method}: {m.verdict}, final mode {_mode(m.final_mode)}{right}")
+    return plot_tracks(path, panels, robot, Path(result.log).stem, result.truth, subtitles)
