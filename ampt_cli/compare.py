@@ -34,7 +34,7 @@ from ampt_cli.config import config_for_log
 from ampt_cli.errors import InputError
 from ampt_cli.interval.constants import enclose_decimal
 from ampt_cli.io import read_recording
-from ampt_cli.pipeline import TrackResult, prepare_run, summary_of, track_log
+from ampt_cli.pipeline import TrackResult, prepare_run, track_log
 from ampt_cli.robots import make_robot
 from ampt_cli.tracker import TrackOptions, track_batch
 from ampt_cli.tracker.baselines import METHODS
@@ -429,29 +429,16 @@ def track_method(
     if method not in METHODS:
         raise InputError(f"--method: {method!r} is not a method (expected one of: {', '.join(METHODS)})")
     _need_file(Path(log_path))
-    if method == "dynamics":
+    if method != "newton":
         return track_log(
             log_path, config_path, tau_percent=tau_percent, x0=x0, v0=v0, overrides=overrides,
-            out_dir=out_dir, fmt=fmt, plot=plot, progress=progress,
+            out_dir=out_dir, fmt=fmt, plot=plot, progress=progress, method=method,
         )
-    from ampt_cli.report import write_reports
-
     cfg = config_for_log(config_path, log_path, overrides)
     robot = make_robot(cfg.robot)
     rec = read_recording(log_path, cfg.log, cfg.sampling, cfg.encoder, tau_max=robot.tau_max)
     spec = prepare_run(rec, cfg, robot, tau_percent=tau_percent, x0=x0, v0=v0)
-    bounds = {"vmax": float(cfg.baselines.vmax[1]), "amax": float(cfg.baselines.amax[1])}
-    if method == "newton":
-        return _track_newton_log(log_path, cfg, robot, rec, spec, out_dir, fmt, plot)
-    options = dataclasses.replace(TrackOptions.from_settings(cfg.tracker, robot.param_names), method=method, **bounds)
-    t0 = time.perf_counter()
-    (outcome,) = track_batch(robot, [spec], options, progress=progress)
-    summary = summary_of(outcome, cfg, robot, rec, time.perf_counter() - t0)
-    summary.update({"method": method, method: bounds[method]})
-    result = TrackResult(log=str(log_path), outcome=outcome, summary=summary)
-    if out_dir is not None:
-        result.files = write_reports(Path(out_dir), outcome, summary, robot, fmt=fmt, plot=plot)
-    return result
+    return _track_newton_log(log_path, cfg, robot, rec, spec, out_dir, fmt, plot)
 
 
 def _track_newton_log(log_path, cfg, robot, rec, spec, out_dir, fmt, plot) -> TrackResult:

@@ -5,6 +5,7 @@ log + config reading → joint enclosures → robot model → tracker → report
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import platform
 import time
@@ -143,21 +144,33 @@ def track_log(
     fmt: str = "parquet",
     plot: bool = False,
     progress=None,
+    method: str = "dynamics",
 ) -> TrackResult:
-    """Track one recording and write its reports (when ``out_dir`` is given)."""
+    """Track one recording and write its reports (when ``out_dir`` is given).
+
+    ``method`` is the prediction of step 1: ``dynamics`` (the paper's
+    Algorithm 1) or the interval baselines ``vmax`` / ``amax``, whose bounds
+    come from ``[baselines]``.
+    """
     from ampt_cli.report import write_reports
 
     cfg = config_for_log(config_path, log_path, overrides)
     robot = make_robot(cfg.robot)
     rec = read_recording(log_path, cfg.log, cfg.sampling, cfg.encoder, log_overrides, tau_max=robot.tau_max)
     spec = prepare_run(rec, cfg, robot, tau_percent=tau_percent, x0=x0, v0=v0)
-    options = TrackOptions.from_settings(cfg.tracker, robot.param_names)
+    bounds = {"vmax": float(cfg.baselines.vmax[1]), "amax": float(cfg.baselines.amax[1])}
+    options = dataclasses.replace(
+        TrackOptions.from_settings(cfg.tracker, robot.param_names), method=method, **bounds
+    )
     t0 = time.perf_counter()
     (outcome,) = track_batch(robot, [spec], options, progress=progress)
     seconds = time.perf_counter() - t0
     if outcome.verdict == "empty" and outcome.stop_step == 0:
         raise InputError(initial_box_message(str(log_path), spec, rec))
     summary = summary_of(outcome, cfg, robot, rec, seconds)
+    summary["method"] = method
+    if method in bounds:
+        summary[method] = bounds[method]
     result = TrackResult(log=str(log_path), outcome=outcome, summary=summary)
     if out_dir is not None:
         result.files = write_reports(Path(out_dir), outcome, summary, robot, fmt=fmt, plot=plot)
