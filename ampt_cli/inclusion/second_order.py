@@ -87,28 +87,33 @@ def enclose_flow(
     extra = np.zeros(b, dtype=np.int32)
     for _ in range(kmax):
         todo = ~proved & ~empty
-        if not np.any(todo | (proved & (extra < refine))):
+        refining = proved & ~empty & (extra < refine)
+        if not np.any(todo | refining):
             break
+        # each row's own history decides what it does, so a row's result
+        # does not depend on the other rows of the batch
         xi, vi = inflate(xg, delta, eps), inflate(vg, delta, eps)
         xg = _where_rows(todo, xi, xg)
         vg = _where_rows(todo, vi, vg)
         fg = accel(xg, vg)
-        dead = _rows_empty(fg) & ~proved
+        dead = _rows_empty(fg) & (todo | refining)
         empty |= dead
+        proved &= ~dead
         xu = x0 + mul(t, v0) + mul(t2, fg)
         vu = v0 + mul(t, fg)
         # an unbounded box is trivially "inside" another: only finite ones prove anything
         finite = np.all(np.isfinite(xu.lo) & np.isfinite(xu.hi) & np.isfinite(vu.lo) & np.isfinite(vu.hi), axis=-1)
         ok = np.all(interior(xu, xg), axis=-1) & np.all(interior(vu, vg), axis=-1) & finite & ~dead
         iterations += (todo & ~dead).astype(np.int32)
-        newly = todo & ok
-        extra += (proved & ~dead).astype(np.int32)
-        proved |= newly
-        # unproven rows go on from xU; proven ones keep xU ∩ xG, both of
-        # which hold the trajectory (xG does by Theorem 1, xU by Taylor)
-        refined = proved & ~newly
-        xg = _where_rows(refined, intersect(xu, xg), xu)
-        vg = _where_rows(refined, intersect(vu, vg), vu)
+        refine_now = refining & ~dead
+        extra += refine_now.astype(np.int32)
+        proved |= todo & ok
+        # unproven rows go on from xU; refining rows keep xU ∩ xG, both of
+        # which hold the trajectory (xG does by Theorem 1, xU by Taylor);
+        # finished rows stay as they are
+        go = todo & ~dead
+        xg = _where_rows(refine_now, intersect(xu, xg), _where_rows(go, xu, xg))
+        vg = _where_rows(refine_now, intersect(vu, vg), _where_rows(go, vu, vg))
     fu = accel(xg, vg)
     empty |= _rows_empty(fu) & proved
     proved &= ~empty

@@ -1,0 +1,129 @@
+"""Speed of ``ampt sweep`` on the paper's grid: 27 crossings × 8 ετ levels = 216 runs.
+
+1. simulates the 27-trajectory grid (``simulate_grid``) into a temporary folder;
+2. sweeps it at ετ = 1, 2, 5, 10, 15, 20, 25, 30 % (batched tracker, chunks
+   over all cores: ``run_sweep`` with its defaults);
+3. the same sweep with ``chunk=1`` (same processes, no batching), to show
+   what the batching itself brings;
+4. times the same runs one by one in a plain loop (``track_log``, the
+   library twin of ``ampt track``, without reports) on an evenly spread
+   subset of ``LOOP_RUNS`` runs, after one untimed warm-up run (the compiled
+   step is loaded once per process), and extrapolates to 216 (the output
+   says so).
+
+Prints the wall times, runs per second, the batched / loop ratio and the
+peak memory (``ru_maxrss`` of this process and of its children, the
+workers), next to the targets: the whole sweep in <= 20 s on a 2-core
+machine and >= 10x faster than the loop.  A benchmark, not a test: it
+asserts nothing.
+
+Run: ``make bench`` or ``.venv/bin/python bench/sweep.py [--loop-runs N] [--workers N]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # run from a checkout without installing
+
+CONFIG = ROOT / "configs" / "dextar.toml"
+TAUS = (1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0)
+LOOP_RUNS = 16
+TARGET_WALL_S = 20.0
+TARGET_RATIO = 10.0
+
+
+def _peak_mib() -> tuple[float, float]:
+    """Peak resident memory (MiB) of this process and of its waited-for children.
+
+    The sweep's workers are children of the forkserver, not of this process,
+    so they report their own ``ru_maxrss`` with each chunk (printed apart).
+    """
+    scale = 1024.0 if sys.platform != "darwin" else 1024.0 * 1024.0  # ru_maxrss: KiB on Linux, bytes on macOS
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / scale
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / scale
+    return own, kids
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--loop-runs", type=int, default=LOOP_RUNS, help="runs timed one by one (then extrapolated)")
+    parser.add_argument("--workers", type=int, default=None, help="sweep processes (default: all cores)")
+    args = parser.parse_args()
+
+    import numpy as np
+
+    np.seterr(all="ignore")
+    from ampt_cli.config import load_config
+    from ampt_cli.pipeline import track_log
+    from ampt_cli.simulate import simulate_grid
+    from ampt_cli.sweep import run_sweep
+    from ampt_cli.sweep.execute import default_workers
+
+    workers = args.workers or default_workers()
+    from ampt_cli.robots import make_robot
+
+    cfg = load_config(CONFIG)
+    fused = getattr(make_robot(cfg.robot), "fused_step", None) is not None
+    print(f"tracker step: {'compiled (numba fused step)' if fused else 'numpy reference (no numba)'}")
+    with tempfile.TemporaryDirectory(prefix="ampt-bench-sweep-") as tmp:
+        tmp_path = Path(tmp)
+        t0 = time.perf_counter()
+        grid = simulate_grid(load_config(CONFIG), tmp_path / "grid")
+        t_sim = time.perf_counter() - t0
+        logs = [r.files["log"] for r in grid.runs]
+        n_runs = len(logs) * len(TAUS)
+        print(f"simulated {len(logs)} recordings in {t_sim:.1f} s ({os.cpu_count()} cores, load "
+              f"{os.getloadavg()[0]:.1f})")
+
+        t0 = time.perf_counter()
+        result = run_sweep(logs, CONFIG, TAUS, tmp_path / "sweep", workers=workers)
+        t_sweep = time.perf_counter() - t0
+        steps = sum(r["steps"] or 0 for r in result.rows)
+        counts = result.to_dict()["counts"]
+        print(f"sweep: {result.tracked} runs ({steps} run-steps) in {t_sweep:.2f} s wall, "
+              f"{result.tracked / t_sweep:.2f} runs/s, {workers} worker(s), chunks of {result.chunk_size}; "
+              f"verdicts {counts}")
+
+        worker_peak = result.stats.get("peak_worker_rss_mib") or 0.0
+        t0 = time.perf_counter()
+        single = run_sweep(logs, CONFIG, TAUS, tmp_path / "sweep1", workers=workers, chunk=1)
+        t_single = time.perf_counter() - t0
+        print(f"same sweep with --chunk 1 (no batching, same processes): {t_single:.2f} s wall, "
+              f"{single.tracked / t_single:.2f} runs/s")
+
+        pairs = [(log, tau) for log in logs for tau in TAUS]
+        k = max(1, min(args.loop_runs, len(pairs)))
+        subset = [pairs[round(i * (len(pairs) - 1) / max(1, k - 1))] for i in range(k)]
+        track_log(subset[0][0], CONFIG, tau_percent=subset[0][1])  # untimed: loads the compiled step, as a worker does once
+        t0 = time.perf_counter()
+        loop_steps = 0
+        for log, tau in subset:
+            loop_steps += track_log(log, CONFIG, tau_percent=tau).outcome.steps
+        t_loop = time.perf_counter() - t0
+        t_loop_all = t_loop * len(pairs) / k
+        print(f"loop: {k} of the {len(pairs)} runs one by one in {t_loop:.2f} s ({1000 * t_loop / max(1, loop_steps):.1f} "
+              f"ms per step); extrapolated to {len(pairs)} runs: {t_loop_all:.1f} s (an estimate, not measured)")
+
+    own, kids = _peak_mib()
+    ratio = t_loop_all / t_sweep
+    ok_wall = "met" if t_sweep <= TARGET_WALL_S else "NOT met"
+    ok_ratio = "met" if ratio >= TARGET_RATIO else "NOT met"
+    print(f"whole sweep: {t_sweep:.2f} s wall (target <= {TARGET_WALL_S:g} s on 2 cores: {ok_wall})")
+    print(f"batched vs loop: {ratio:.1f}x faster (target >= {TARGET_RATIO:g}x: {ok_ratio}; loop extrapolated from {k} runs)")
+    print(f"batching alone (default chunks vs --chunk 1, same processes): {t_single / t_sweep:.2f}x")
+    print(f"peak memory (ru_maxrss): {own:.0f} MiB this process, {worker_peak:.0f} MiB largest sweep worker, "
+          f"{kids:.0f} MiB largest waited-for child")
+    print(f"runs: {n_runs}")
+    return 0
+
+
+if __name__ == "__main__":  # required: the sweep's worker processes re-import this module
+    raise SystemExit(main())
