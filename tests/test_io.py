@@ -121,7 +121,8 @@ def test_parquet_int_and_text_columns(tmp_path):
 
     counts = np.round(Q / (2 * np.pi) * 4096).astype(np.int32)
     table = pa.table(
-        {"time": [repr(float(x)) for x in T], "q1": counts[:, 0], "q2": counts[:, 1], "tau1": TAU[:, 0], "tau2": TAU[:, 1]}
+        {"time": [repr(float(x)) for x in T], "q1": counts[:, 0], "q2": counts[:, 1],
+         "tau1": TAU[:, 0], "tau2": TAU[:, 1]}
     )
     pq.write_table(table, tmp_path / "run.parquet")
     rec = read(tmp_path / "run.parquet", log=LogSettings(angle_unit="counts"))
@@ -461,7 +462,8 @@ def test_too_few_samples(tmp_path):
 
 
 def test_empty_parquet(tmp_path):
-    assert error(fx.write_parquet(tmp_path / "run.parquet", fx.samples()[:0])) == f"{tmp_path / 'run.parquet'}: no data rows"
+    path = fx.write_parquet(tmp_path / "run.parquet", fx.samples()[:0])
+    assert error(path) == f"{path}: no data rows"
 
 
 # ------------------------------------------------------------------- sampling
@@ -607,3 +609,122 @@ def test_recording_is_read_only(tmp_path):
         rec.q[0, 0] = 1.0
     with pytest.raises(dataclasses.FrozenInstanceError):
         rec.period = 1.0  # type: ignore[misc]
+
+
+# --------------------------------------------- damaged files never crash scipy
+
+
+def _v5(variables, compress=False) -> bytes:
+    import io
+
+    f = io.BytesIO()
+    scipy.io.savemat(f, variables, do_compression=compress)
+    return f.getvalue()
+
+
+def test_mat5_unknown_data_type_is_an_error_not_a_crash(tmp_path):
+    # scipy's compiled reader indexes its type table with this byte unchecked (segfault)
+    data = bytearray(_v5({"data": fx.samples(20).T}))
+    assert data[176] == 9  # the miDOUBLE tag of the values
+    data[176] = 90
+    path = tmp_path / "run.mat"
+    path.write_bytes(bytes(data))
+    assert "unreadable MAT v5 file (unknown or misplaced data type 90 at byte 176)" in error(path)
+
+
+def test_mat5_complex_flag_without_imaginary_part(tmp_path):
+    s = {"time": T, "signals": {"values": np.column_stack([Q, TAU])}}
+    data = bytearray(_v5({"simout": s}))
+    pos = data.index(b"time\x00") + 32  # names (16 bytes), matrix tag, flags tag: the flags
+    assert data[pos:pos + 4] == bytes([6, 0, 0, 0])  # class double
+    data[pos + 1] = 0x08  # complex bit, no imaginary element follows
+    path = tmp_path / "run.mat"
+    path.write_bytes(bytes(data))
+    assert "unreadable MAT v5 file (matrix at byte" in error(path)
+
+
+_VALID_V5 = {
+    "numeric": {"a": np.arange(6.0).reshape(2, 3), "i8": np.arange(5, dtype=np.int8), "b": np.array([True, False])},
+    "complex": {"c": np.arange(4.0) + 1j},
+    "empty": {"e": np.zeros((0, 3)), "s": "", "c": np.empty((0,), dtype=object)},
+    "char": {"s": "hello", "u": "héllo ° ∑", "sa": np.array(["ab", "cd"])},
+    "cell": {"cell": np.array([1, "a", np.zeros(3), {"x": 1}], dtype=object)},
+    "struct": {"s": {"time": T, "signals": {"values": Q, "label": "q"}, "empty": np.array([])}},
+    "struct array": {"sa": np.array([{"a": 1, "b": "x"}, {"a": 2, "b": "y"}], dtype=object)},
+    "empty struct": {"es": {}},
+}
+
+
+@pytest.mark.parametrize("compress", [False, True])
+@pytest.mark.parametrize("name", list(_VALID_V5))
+def test_mat5_check_accepts_what_scipy_writes(name, compress):
+    import scipy.sparse
+
+    from ampt_cli.io.mat5_check import mat5_problem
+
+    variables = dict(_VALID_V5[name])
+    if name == "numeric":
+        variables["sp"] = scipy.sparse.csc_matrix(np.eye(4) * (1 + 2j))
+        st = np.zeros((1, 1), dtype=[("Time", "O"), ("Data", "O")])
+        st[0, 0]["Time"], st[0, 0]["Data"] = T, Q
+        variables["obj"] = MatlabObject(st, "timeseries")
+    assert mat5_problem(_v5(variables, compress)) is None
+
+
+def test_mat5_check_accepts_scipy_test_files():
+    import glob
+    import os
+
+    from ampt_cli.io.mat5_check import mat5_problem
+
+    folder = os.path.join(os.path.dirname(scipy.io.matlab.__file__), "tests", "data")
+    files = [f for f in glob.glob(os.path.join(folder, "*.mat")) if "corrupt" not in f and "bad" not in f]
+    if not files:
+        pytest.skip("scipy test data not installed")
+    checked = 0
+    for f in files:
+        try:
+            if scipy.io.matlab.matfile_version(f)[0] != 1:
+                continue
+            scipy.io.loadmat(f)
+        except Exception:
+            continue  # files scipy itself refuses
+        with open(f, "rb") as fh:
+            assert mat5_problem(fh.read()) is None, f
+        checked += 1
+    assert checked > 20
+
+
+def test_huge_time_gap_does_not_overflow(tmp_path):
+    data = fx.samples()
+    data[-1, 0] = 1.7e308
+    assert "sample period" in error(fx.write_csv(tmp_path / "run.csv", data))
+
+
+def test_angle_overflowing_in_conversion(tmp_path):
+    data = np.column_stack([T, np.full((fx.N, 2), 1.5e308), TAU])
+    log = LogSettings(angle_unit="counts")
+    text = error(fx.write_csv(tmp_path / "run.csv", data), log=log, encoder=EncoderSettings(counts_per_rev=1))
+    assert "row 2, column 'q1': the angle overflows when converted to rad" in text
+
+
+def test_csv_fast_and_exact_paths_agree(tmp_path):
+    from ampt_cli.io.csv_reader import _fast_table, read_csv_table
+
+    rng = np.random.default_rng(7)
+    data = rng.standard_normal((400, 5)) * 10.0 ** rng.integers(-300, 300, (400, 5))
+    text = fx.csv_text(data, meta=("s,rad,rad,N*m,N*m",)).replace("\n", "\r\n", 7)
+    fast = _fast_table(text, "x.csv", ",", False)
+    assert fast is not None
+    assert _fast_table(text.replace("q1", '"q1"'), "x.csv", ",", False) is not None  # quoted names
+    lines = text.split("\n")
+    lines[10] = ",".join(f'"{c}"' for c in lines[10].split(","))
+    quoted = "\n".join(lines)  # a quoted data row sends the file to the exact path
+    assert _fast_table(quoted, "x.csv", ",", False) is None
+    exact = read_csv_table(fx.write_text(tmp_path / "x.csv", quoted), "x.csv")
+    assert exact.names == fast.names and exact.n_rows == fast.n_rows == 400
+    for j in range(5):
+        np.testing.assert_array_equal(fast.column(j).values, exact.column(j).values)
+        np.testing.assert_array_equal(fast.column(j).values, data[:, j])
+    assert [fast.row_label(i) for i in (0, 5, 399)] == [exact.row_label(i) for i in (0, 5, 399)]
+    assert fast.row_label(0) == "row 3"

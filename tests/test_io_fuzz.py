@@ -38,11 +38,13 @@ def workdir(tmp_path_factory):
 @pytest.fixture(scope="module")
 def valid(workdir):
     data = fx.samples(N_ROWS)
+    structure = {"time": data[:, 0], "signals": {"values": data[:, 1:], "label": "q1,q2,tau1,tau2"}}
     return {
         "csv": fx.write_csv(workdir / "valid.csv", data).read_bytes(),
         "parquet": fx.write_parquet(workdir / "valid.parquet", data).read_bytes(),
         "mat5": fx.write_mat(workdir / "valid5.mat", {"data": data.T}).read_bytes(),
         "mat4": fx.write_mat(workdir / "valid4.mat", {"data": data.T}, fmt="4").read_bytes(),
+        "mat5s": fx.write_mat(workdir / "valid5s.mat", {"simout": structure}).read_bytes(),
     }
 
 
@@ -101,20 +103,22 @@ _FLIPS = st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 255)), min_siz
 
 
 @FUZZ
-@given(kind=st.sampled_from(["csv", "parquet", "mat5", "mat4"]), flips=_FLIPS, name=_SUFFIX)
+@given(kind=st.sampled_from(["csv", "parquet", "mat5", "mat4", "mat5s"]), flips=_FLIPS, name=_SUFFIX)
 def test_byte_flips(workdir, valid, kind, flips, name):
     check(write(workdir, name, _flip(valid[kind], flips)))
 
 
 @FUZZ
-@given(kind=st.sampled_from(["csv", "parquet", "mat5", "mat4"]), cut=st.floats(0, 1))
+@given(kind=st.sampled_from(["csv", "parquet", "mat5", "mat4", "mat5s"]), cut=st.floats(0, 1))
 def test_truncation(workdir, valid, kind, cut):
     data = valid[kind]
     check(write(workdir, "f." + kind[:3], data[: int(cut * len(data))]))
 
 
 _CELLS = st.one_of(
-    st.sampled_from(["", "nan", "inf", "-inf", "abc", "1e999", "-0", "0x10", "１２", '"', ",", ";", "\t", "  ", "1,5"]),
+    st.sampled_from(
+        ["", "nan", "inf", "-inf", "abc", "1e999", "-0", "0x10", "１２", '"', ",", ";", "\t", "  ", "1,5"]
+    ),
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
     st.text(max_size=6),
 )
@@ -139,3 +143,33 @@ def test_csv_line_and_cell_mutations(workdir, valid, deletions, replacements, du
             cells[j % len(cells)] = text
             rows[i % len(rows)] = ",".join(cells)
     check(write(workdir, "f.csv", ("\n".join(rows) + "\n").encode("utf-8", "surrogatepass")))
+
+
+@FUZZ
+@given(
+    replacements=st.lists(st.tuples(st.integers(0, N_ROWS), st.integers(0, 5), _CELLS), max_size=4),
+    deletions=st.lists(st.integers(0, N_ROWS), max_size=3),
+    sep=st.sampled_from([",", ";", "\t"]),
+)
+def test_csv_fast_path_agrees_with_exact_path(valid, replacements, deletions, sep):
+    from ampt_cli.io.csv_reader import _exact_table, _fast_table
+
+    rows = [r.replace(",", sep) for r in valid["csv"].decode().splitlines()]
+    for i in sorted(set(deletions), reverse=True):
+        del rows[i % len(rows)]
+    for i, j, text in replacements:
+        cells = rows[i % len(rows)].split(sep)
+        cells[j % len(cells)] = text
+        rows[i % len(rows)] = sep.join(cells)
+    text = "\n".join(rows) + "\n"
+    dc = sep == ";"
+    fast = _fast_table(text, "f.csv", sep, dc)
+    if fast is None:
+        return
+    exact = _exact_table(text, "f.csv", sep, dc)
+    assert (fast.names, fast.n_rows, fast.n_columns) == (exact.names, exact.n_rows, exact.n_columns)
+    for j in range(fast.n_columns):
+        a, b = fast.column(j), exact.column(j)
+        assert b.problem is None
+        np.testing.assert_array_equal(a.values, b.values)
+    assert [fast.row_label(i) for i in range(fast.n_rows)] == [exact.row_label(i) for i in range(exact.n_rows)]

@@ -103,9 +103,10 @@ def check_jitter(t: np.ndarray, median: float, tolerance: float, source: str, ro
         bad = np.abs(dt - median) > tolerance * median
     if bad.any():
         k = int(np.argmax(bad))
-        ratio = dt[k] / median
+        with np.errstate(all="ignore"):
+            ratio = float(dt[k] / median)
         hint = ""
-        if ratio > 1.5 and abs(ratio - round(ratio)) <= tolerance * round(ratio):
+        if np.isfinite(ratio) and ratio > 1.5 and abs(ratio - round(ratio)) <= tolerance * round(ratio):
             missing = int(round(ratio)) - 1
             hint = f": {missing} sample{'s' if missing > 1 else ''} missing?"
         raise LogError(
@@ -141,6 +142,11 @@ def check_angles(
     then any step larger than :data:`MAX_JOINT_STEP_RAD` (earliest row over
     all joints), with a hint that depends on ``unit``.
     """
+    for values, label in zip(q, labels):
+        bad = ~np.isfinite(values)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise LogError(f"{source}: {row_label(i)}, {label}: the angle overflows when converted to rad")
     if unit == "rad":
         for values, label in zip(q, labels):
             big = np.abs(values) > DEGREES_SUSPECT_RAD

@@ -20,12 +20,17 @@ header, the metadata rows and blank lines: ``row 2`` is the first sample
 after a one-line header.  Blank rows (and rows of empty cells) are skipped.
 The delimiter is the most frequent of ``,`` ``;`` tab in the first row
 (default ``,``); with ``;`` a decimal comma is accepted.  Text is UTF-8 (BOM
-allowed), UTF-16 with a BOM, or else Latin-1 when it has no control bytes;
-content with NUL or control bytes is not a CSV file.
+allowed), UTF-16 with a BOM, or else Latin-1; content with NUL or other
+control bytes (anything below 0x20 but tab, line feed, vertical tab, form
+feed and carriage return, and 0x7f) is not a CSV file.
 
-Tokenising uses the standard :mod:`csv` module rather than ``pandas.read_csv``
-because every message must name the exact line of the file (pandas renumbers
-rows once blank lines, metadata rows or quoted line breaks are involved).
+Two paths, same values and row numbers.  A plain file (no quotes in the
+data rows, every cell a number) is parsed by ``pandas.read_csv`` (C engine,
+whose default float parser is correctly rounded, as ``float`` is) once the
+header and metadata rows are found and the line of every data row is
+recorded.  Anything else (quotes, text, empty cells, NaN, ragged rows) goes
+through the standard :mod:`csv` module and
+:func:`~ampt_cli.io.table.parse_cells`, which word the exact error.
 """
 
 from __future__ import annotations
@@ -33,7 +38,12 @@ from __future__ import annotations
 import csv
 import io
 import os
+import re
+from collections.abc import Callable, Sequence
 from pathlib import Path
+
+import numpy as np
+import pandas as pd
 
 from ..errors import LogError
 from .table import Column, Table, parse_cells
@@ -57,12 +67,13 @@ def _decode(data: bytes, source: str, utf16: bool) -> str:
             raise _not_csv(source, f"invalid UTF-16 at byte {exc.start}") from None
     if b"\x00" in data:
         raise _not_csv(source, f"binary content (NUL byte at offset {data.index(0)})")
+    if len(data.translate(None, _CONTROL)) != len(data):
+        first = next(i for i, b in enumerate(data) if b in _CONTROL)
+        raise _not_csv(source, f"binary content (control byte 0x{data[first]:02x} at offset {first})")
     try:
         return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        if len(data.translate(None, _CONTROL)) != len(data):
-            raise _not_csv(source, f"binary content (undecodable byte at offset {exc.start})") from None
-        return data.decode("latin-1")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")  # no control bytes: a Windows / Latin-1 export
 
 
 def _sniff(text: str) -> str:
@@ -96,31 +107,110 @@ def _rows(text: str, source: str, delimiter: str) -> list[tuple[int, list[str]]]
     return rows
 
 
+def _layout(
+    n: int, cells_of: Callable[[int], list[str]], line_of: Callable[[int], int], source: str, dc: bool
+) -> tuple[tuple[str, ...] | None, int, int, str]:
+    """``(names or None, index of the first data row, width, what sets the width)``."""
+    if not n:
+        raise LogError(f"{source}: the file is empty (no rows)")
+    first = cells_of(0)
+    if all(_is_number(c, dc) for c in first):
+        return None, 0, len(first), "the first row"
+    k = 1
+    while k < n and not any(_is_number(c, dc) for c in cells_of(k)):
+        k += 1  # SDI metadata rows: type, units, interpolation, ...
+    if k == n:
+        raise LogError(f"{source}: header only: no data rows after the header (row {line_of(0)})")
+    return tuple(first), k, len(first), "the header"
+
+
+def _table(source: str, names: tuple[str, ...] | None, n_rows: int, width: int,
+           column: Callable[[int], Column], lines: Sequence[int]) -> Table:
+    def column_label(j: int) -> str:
+        if names is None:
+            return f"column {j + 1}"
+        if names.count(names[j]) > 1:  # repeated SDI time columns
+            return f"column {j + 1} ({names[j]!r})"
+        return f"column {names[j]!r}"
+
+    return Table(
+        source=source,
+        names=names,
+        n_rows=n_rows,
+        n_columns=width,
+        column=column,
+        column_label=column_label,
+        row_label=lambda i: f"row {lines[i]}",
+        layout="the header-less CSV",
+        unit="columns",
+    )
+
+
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+_ODD_BREAKS = "\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"
+
+
+def _cells(line: str, delimiter: str) -> list[str]:
+    return [c.strip() for c in next(csv.reader([line], delimiter=delimiter, skipinitialspace=True), [])]
+
+
+def _fast_table(text: str, source: str, delimiter: str, dc: bool) -> Table | None:
+    """``pandas.read_csv`` on a plain file (data rows without quotes, all numbers).
+
+    Returns None whenever the file is not that simple (quotes in the data or
+    a line break inside quotes, text, empty cells, NaN, ragged rows, pandas
+    refusing it): the exact path then reads it and words the error.  Both
+    paths give the same values and row numbers.
+    """
+    if any(c in text for c in _ODD_BREAKS):
+        return None
+    blank = delimiter + " \t"
+    rows = [(i + 1, line) for i, line in enumerate(_LINE_BREAK.split(text)) if line.strip(blank)]
+    if not rows:
+        return None
+    try:
+        names, start, width, _ = _layout(
+            len(rows), lambda k: _cells(rows[k][1], delimiter), lambda k: rows[k][0], source, dc
+        )
+    except LogError:
+        return None
+    if any(line.count('"') % 2 for _, line in rows[:start]):
+        return None  # a quoted line break in the header: line numbers would differ
+    body = "\n".join(line for _, line in rows[start:])
+    if '"' in body:
+        return None
+    try:
+        frame = pd.read_csv(
+            io.StringIO(body),
+            sep=delimiter, header=None, dtype=np.float64, na_filter=False, skipinitialspace=True,
+            skip_blank_lines=False, decimal="," if dc else ".", engine="c",
+        )
+        values = frame.to_numpy(dtype=np.float64)
+    except Exception:  # anything pandas refuses goes to the exact path
+        return None
+    n = len(rows) - start
+    if values.shape != (n, width) or np.isnan(values).any():
+        return None
+    lines = [line for line, _ in rows[start:]]
+    return _table(source, names, n, width, lambda j: Column(values[:, j].copy()), lines)
+
+
 def read_csv_table(path: str | os.PathLike[str], source: str, utf16: bool = False) -> Table:
     """Read a CSV file into a :class:`~ampt_cli.io.table.Table` (see module doc)."""
     text = _decode(Path(path).read_bytes(), source, utf16)
     delimiter = _sniff(text)
-    rows = _rows(text, source, delimiter)
     decimal_comma = delimiter == ";"
-    if not rows:
-        raise LogError(f"{source}: the file is empty (no rows)")
-    first_line, first = rows[0]
-    headerless = all(_is_number(c, decimal_comma) for c in first)
-    if headerless:
-        names: tuple[str, ...] | None = None
-        data = rows
-        what = "the first row"
-    else:
-        names = tuple(first)
-        data = rows[1:]
-        while data and not any(_is_number(c, decimal_comma) for c in data[0][1]):
-            data = data[1:]  # SDI metadata rows: type, units, interpolation, ...
-        if not data:
-            raise LogError(
-                f"{source}: header only: no data rows after the header (row {first_line})"
-            )
-        what = "the header"
-    width = len(first)
+    fast = _fast_table(text, source, delimiter, decimal_comma)
+    return fast if fast is not None else _exact_table(text, source, delimiter, decimal_comma)
+
+
+def _exact_table(text: str, source: str, delimiter: str, decimal_comma: bool) -> Table:
+    """The :mod:`csv` path: any quoting, exact messages for every bad cell."""
+    rows = _rows(text, source, delimiter)
+    names, start, width, what = _layout(
+        len(rows), lambda k: rows[k][1], lambda k: rows[k][0], source, decimal_comma
+    )
+    data = rows[start:]
     lines = [line for line, _ in data]
     table_rows: list[list[str]] = []
     for line, cells in data:
@@ -135,21 +225,4 @@ def read_csv_table(path: str | os.PathLike[str], source: str, utf16: bool = Fals
     def column(j: int) -> Column:
         return parse_cells([r[j] for r in table_rows], decimal_comma)
 
-    def column_label(j: int) -> str:
-        if names is None:
-            return f"column {j + 1}"
-        if names.count(names[j]) > 1:  # repeated SDI time columns
-            return f"column {j + 1} ({names[j]!r})"
-        return f"column {names[j]!r}"
-
-    return Table(
-        source=source,
-        names=names,
-        n_rows=len(table_rows),
-        n_columns=width,
-        column=column,
-        column_label=column_label,
-        row_label=lambda i: f"row {lines[i]}",
-        layout="the header-less CSV",
-        unit="columns",
-    )
+    return _table(source, names, len(table_rows), width, column, lines)

@@ -31,7 +31,10 @@ __all__ = [
     "candidate_table",
 ]
 
-NO_TIME = "no time row or column found (expected one strictly increasing row or column: the first row or the first column)"
+NO_TIME = (
+    "no time row or column found (expected one strictly increasing row or column: "
+    "the first row or the first column)"
+)
 
 _REASAVE = (
     'which no Python reader decodes: re-save the To File block in "Array" format, '

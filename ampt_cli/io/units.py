@@ -100,4 +100,5 @@ def angle_to_rad(
     if log.counter_bits > 0:
         _check_range(counts, log.counter_bits, source, label, row_label)
         counts = unwrap_counts(counts, log.counter_bits)
-    return counts * (2.0 * np.pi / encoder.counts_per_rev)
+    with np.errstate(over="ignore"):  # an overflow is reported by checks.check_angles
+        return counts * (2.0 * np.pi / encoder.counts_per_rev)
