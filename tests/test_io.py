@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -728,3 +729,14 @@ def test_csv_fast_and_exact_paths_agree(tmp_path):
         np.testing.assert_array_equal(fast.column(j).values, data[:, j])
     assert [fast.row_label(i) for i in (0, 5, 399)] == [exact.row_label(i) for i in (0, 5, 399)]
     assert fast.row_label(0) == "row 3"
+
+
+def test_missing_file_and_folder_are_one_line_log_errors(tmp_path):
+    from ampt_cli.config import load_config
+    from ampt_cli.errors import LogError
+
+    cfg = load_config(Path(__file__).resolve().parent.parent / "configs" / "dextar.toml")
+    with pytest.raises(LogError, match=r"nope\.csv: no such recording file$"):
+        read_recording(tmp_path / "nope.csv", cfg.log, cfg.sampling, cfg.encoder)
+    with pytest.raises(LogError, match=r"is a folder, not a recording file$"):
+        read_recording(tmp_path, cfg.log, cfg.sampling, cfg.encoder)

@@ -132,7 +132,13 @@ def read_recording(
     mat_var = (overrides or {}).get("mat_var")
     if mat_var is not None and not isinstance(mat_var, str):
         raise InputError(f"override mat_var: expected a variable name, got {mat_var!r}")
-    fmt = detect_format(path)
+    if not os.path.isfile(path):
+        what = "is a folder, not a recording file" if os.path.isdir(path) else "no such recording file"
+        raise LogError(f"{source}: {what}")
+    try:
+        fmt = detect_format(path)
+    except OSError as exc:  # unreadable: permissions, I/O error
+        raise LogError(f"{source}: cannot read the file: {exc.strerror or exc}") from None
     n_signals = len(wanted.joints) + len(wanted.torques)
     table = _read_table(path, source, fmt, n_signals, mat_var)
     selected = select_columns(table, wanted)
