@@ -289,7 +289,7 @@ def _interval_results(method: str, group: list[_Prepared]) -> list[MethodResult]
                 mode_changes=list(o.mode_changes),
                 steps=o.steps,
                 stop_step=o.stop_step,
-                last_step=len(p.spec.domains.time),
+                last_step=_n_steps(p.spec.domains),
                 max_pose_width=float(o.max_pose_width),
                 seconds=seconds,
                 rows=o.rows,
@@ -483,3 +483,9 @@ def _track_newton_log(log_path, cfg, robot, rec, spec, out_dir, fmt, plot) -> Tr
     write_json(out / "summary.json", {**summary, "files": files})
     result.files = files
     return result
+
+
+def _n_steps(domains) -> int:
+    """Number of steps of a run's domains (whole or made on demand)."""
+    return domains.n_steps if hasattr(domains, "n_steps") else len(domains.time)
+

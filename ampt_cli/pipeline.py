@@ -5,6 +5,7 @@ log + config reading → joint enclosures → robot model → tracker → report
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import platform
@@ -20,7 +21,7 @@ from ampt_cli.config import Config, config_for_log
 from ampt_cli.errors import ConfigError, InputError
 from ampt_cli.interval import Interval, width
 from ampt_cli.io import Recording, read_recording
-from ampt_cli.joints import encoder_error, joint_domains, torque_bound
+from ampt_cli.joints import DomainSource, encoder_error, torque_bound
 from ampt_cli.robots import make_robot
 from ampt_cli.tracker import RunOutcome, RunSpec, TrackOptions, track_batch
 
@@ -80,7 +81,9 @@ def prepare_run(
         raise InputError(f"--tau: {tau_percent} is not a percentage >= 0")
     e = encoder_error(cfg.encoder.counts_per_rev, cfg.encoder.reading)
     eps_tau = torque_bound(tau_percent, robot.tau_max)
-    dom = joint_domains(rec.time, rec.q, rec.tau, e, eps_tau, cfg.uncertainty.torque_window)
+    if len(rec.time) < 4:
+        raise InputError(f"{rec.path}: {len(rec.time)} samples: the tracker needs at least 4")
+    dom = DomainSource(rec.time, rec.q, rec.tau, e, eps_tau, cfg.uncertainty.torque_window)
     q0 = Interval(rec.q[0]) + e
     x_box = _box(x0 if x0 is not None else cfg.initial.pose, "initial.pose", cfg.source)
     v_box = _box(v0 if v0 is not None else cfg.initial.velocity, "initial.velocity", cfg.source)
@@ -150,9 +153,11 @@ def track_log(
 
     ``method`` is the prediction of step 1: ``dynamics`` (the paper's
     Algorithm 1) or the interval baselines ``vmax`` / ``amax``, whose bounds
-    come from ``[baselines]``.
+    come from ``[baselines]``.  With ``out_dir`` the per-step rows go to the
+    table as they are made (bounded memory on long recordings), and appear
+    under the final name only when the run is complete.
     """
-    from ampt_cli.report import write_reports
+    from ampt_cli.report import StepWriter, finish_reports
 
     cfg = config_for_log(config_path, log_path, overrides)
     robot = make_robot(cfg.robot)
@@ -162,18 +167,28 @@ def track_log(
     options = dataclasses.replace(
         TrackOptions.from_settings(cfg.tracker, robot.param_names), method=method, **bounds
     )
-    t0 = time.perf_counter()
-    (outcome,) = track_batch(robot, [spec], options, progress=progress)
-    seconds = time.perf_counter() - t0
-    if outcome.verdict == "empty" and outcome.stop_step == 0:
-        raise InputError(initial_box_message(str(log_path), spec, rec))
+    if fmt not in ("parquet", "csv"):
+        raise InputError(f"--format: {fmt!r} is not a table format (expected parquet or csv)")
+    with contextlib.ExitStack() as stack:
+        sink = None
+        if out_dir is not None:
+            out_dir = Path(out_dir)
+            out_dir.mkdir(parents=True, exist_ok=True)
+            steps_path = out_dir / f"steps.{fmt}"
+            writer = stack.enter_context(StepWriter(steps_path, fmt))
+            sink = lambda _i, rows: writer.add(rows)  # noqa: E731
+        t0 = time.perf_counter()
+        (outcome,) = track_batch(robot, [spec], options, on_steps=sink, progress=progress)
+        seconds = time.perf_counter() - t0
+        if outcome.verdict == "empty" and outcome.stop_step == 0:
+            raise InputError(initial_box_message(str(log_path), spec, rec))
     summary = summary_of(outcome, cfg, robot, rec, seconds)
     summary["method"] = method
     if method in bounds:
         summary[method] = bounds[method]
     result = TrackResult(log=str(log_path), outcome=outcome, summary=summary)
     if out_dir is not None:
-        result.files = write_reports(Path(out_dir), outcome, summary, robot, fmt=fmt, plot=plot)
+        result.files = finish_reports(out_dir, steps_path, summary, robot, outcome.name, plot=plot)
     return result
 
 

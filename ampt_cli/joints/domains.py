@@ -41,7 +41,7 @@ from ampt_cli.interval import TWO_PI, Interval, div, hull, iabs, mul, scale, sub
 from ampt_cli.interval.arithmetic import add
 from ampt_cli.interval._round import up
 
-__all__ = ["JointDomains", "encoder_error", "joint_domains", "torque_bound"]
+__all__ = ["JointDomains", "DomainSource", "encoder_error", "joint_domains", "torque_bound"]
 
 
 @dataclass(frozen=True)
@@ -116,8 +116,10 @@ def joint_domains(
     e: Interval,
     eps_tau: Interval,
     torque_window: int = 1,
+    first: int = 1,
+    stop: int | None = None,
 ) -> JointDomains:
-    """Enclosures of every step of a recording.
+    """Enclosures of the steps ``first .. stop-1`` of a recording (default: all).
 
     Parameters
     ----------
@@ -132,6 +134,9 @@ def joint_domains(
         Torque uncertainty ``[-ετ, ετ]``.
     torque_window : int
         Logged torques taken on each side of the step's end sample.
+    first, stop : int
+        Step range; a part of a recording gives exactly the rows the whole
+        would (the windows are clipped at the recording's ends, not the part's).
     """
     time = np.asarray(time, dtype=np.float64)
     q = np.asarray(q, dtype=np.float64)
@@ -139,15 +144,19 @@ def joint_domains(
     n = len(time)
     if n < 4:
         raise ValueError("a recording needs at least 4 samples")
-    k_all = np.arange(1, n - 1)
-    vel, acc = _central(q, time, e, k_all)  # at samples 1 .. N-2 (index j -> sample j+1)
-    steps = np.arange(1, n - 2)  # step k: from k-1 to k
+    stop = n - 2 if stop is None else min(int(stop), n - 2)
+    first = max(int(first), 1)
+    if stop <= first:
+        raise ValueError(f"no step in {first} .. {stop - 1}")
+    steps = np.arange(first, stop)  # step k: from k-1 to k
+    base = max(1, first - 2)  # differences needed: samples base .. stop
+    vel, acc = _central(q, time, e, np.arange(base, min(n - 2, stop) + 1))
 
-    def window(first: int, last: int, what: Interval) -> Interval:
-        # hull of the differences at samples k+first .. k+last, clipped to 1 .. N-2
+    def window(lo: int, hi: int, what: Interval) -> Interval:
+        # hull of the differences at samples k+lo .. k+hi, clipped to 1 .. N-2
         out = None
-        for off in range(first, last + 1):
-            j = np.clip(steps + off, 1, n - 2) - 1
+        for off in range(lo, hi + 1):
+            j = np.clip(steps + off, 1, n - 2) - base
             out = what[j] if out is None else hull(out, what[j])
         return out
 
@@ -175,3 +184,31 @@ def joint_domains(
         q_end=add(_point(q[steps]), e),
         qd_end=qd_end,
     )
+
+
+@dataclass(frozen=True)
+class DomainSource:
+    """The step domains of a recording, made chunk by chunk on demand.
+
+    A long recording's domains would cost ~260 bytes per step if made at
+    once; the tracker asks for ``chunk(j0, j1)`` (0-based step indices
+    ``j0 .. j1-1``, i.e. steps ``j0+1 .. j1``) as it goes, so memory stays
+    flat in the recording length.
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    tau: np.ndarray
+    e: Interval
+    eps_tau: Interval
+    torque_window: int = 1
+
+    @property
+    def n_steps(self) -> int:
+        return max(len(self.time) - 3, 0)
+
+    def chunk(self, j0: int, j1: int) -> JointDomains:
+        return joint_domains(
+            self.time, self.q, self.tau, self.e, self.eps_tau, self.torque_window, first=j0 + 1, stop=j1 + 1
+        )
+

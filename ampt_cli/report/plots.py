@@ -26,23 +26,23 @@ def _save(fig, path: Path) -> None:
     plt.close(fig)
 
 
-def _columns(rows: list[dict]) -> dict[str, np.ndarray]:
-    return {k: np.array([r[k] for r in rows]) for k in rows[0]} if rows else {}
+_MAX_BOXES = 4000  # a long recording's boxes are thinned for the figure only
 
 
-def plot_run(out_dir: Path, rows: list[dict], robot, title: str) -> dict[str, str]:
-    """Write the three figures; returns their paths by name."""
-    if not rows:
+def plot_run(out_dir: Path, c: dict[str, np.ndarray], robot, title: str) -> dict[str, str]:
+    """Write the three figures from the step table's columns; returns their paths."""
+    if not len(c.get("time", ())):
         return {}
-    c = _columns(rows)
     files = {}
+    every = max(1, len(c["time"]) // _MAX_BOXES)
     # Fig. 3: pose boxes over the workspace with the Type 2 locus
     fig, ax = plt.subplots(figsize=(6, 5))
+    sl = slice(None, None, every)
     boxes = [
         Rectangle((x0, y0), x1 - x0, y1 - y0)
-        for x0, x1, y0, y1 in zip(c["x_lo"], c["x_hi"], c["y_lo"], c["y_hi"])
+        for x0, x1, y0, y1 in zip(c["x_lo"][sl], c["x_hi"][sl], c["y_lo"][sl], c["y_hi"][sl])
     ]
-    colours = [_MODE_COLOURS[int(m)] for m in c["mode"]]
+    colours = [_MODE_COLOURS[int(m)] for m in c["mode"][sl]]
     ax.add_collection(PatchCollection(boxes, facecolor="none", edgecolor=colours, linewidth=0.6))
     pad = 0.02
     xs = np.linspace(c["x_lo"].min() - pad, c["x_hi"].max() + pad, 240)

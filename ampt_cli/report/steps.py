@@ -16,7 +16,7 @@ import pyarrow.parquet as pq
 
 from ampt_cli.report.atomic import atomic_path
 
-__all__ = ["StepWriter", "STEP_COLUMNS"]
+__all__ = ["StepWriter", "STEP_COLUMNS", "read_steps"]
 
 STEP_COLUMNS = {
     "step": pa.int64(),
@@ -92,3 +92,16 @@ class StepWriter:
         finally:
             self._writer.close()
         return bool(self._ctx.__exit__(exc_type, exc, tb))
+
+
+def read_steps(path: str | os.PathLike[str], columns: list[str] | None = None) -> dict:
+    """A written step table as ``{column: ndarray}`` (Parquet or CSV by suffix)."""
+    path = Path(path)
+    if path.suffix == ".csv":
+        table = pacsv.read_csv(path, convert_options=pacsv.ConvertOptions(column_types=_SCHEMA))
+        if columns:
+            table = table.select(columns)
+    else:
+        table = pq.read_table(path, columns=columns)
+    return {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+

@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 
 from ampt_cli.interval import Interval, max_width
-from ampt_cli.joints import JointDomains
+from ampt_cli.joints import DomainSource, JointDomains
 from ampt_cli.robots.base import RobotModel
 from ampt_cli.tracker.contraction import contract_cells
 from ampt_cli.tracker.step import StepInput, generic_step
@@ -40,7 +40,7 @@ class RunSpec:
     """One run: a recording's step domains and its initial boxes."""
 
     name: str
-    domains: JointDomains
+    domains: JointDomains | DomainSource
     q0: Interval  # (m,) joint enclosure at sample 0
     x0: Interval  # (n,) initial pose box (m)
     v0: Interval  # (n,) initial velocity box (m/s)
@@ -86,9 +86,39 @@ def _rows(a: Interval, idx) -> Interval:
     return Interval._unsafe(a.lo[idx], a.hi[idx])
 
 
-def _gather(runs: list[RunSpec], k: int, attr: str, active: np.ndarray) -> Interval:
-    parts = [getattr(runs[r].domains, attr) for r in np.flatnonzero(active)]
-    return Interval._unsafe(np.stack([p.lo[k] for p in parts]), np.stack([p.hi[k] for p in parts]))
+class _Steps:
+    """A run's step domains, step by step: a ``JointDomains`` as it is, or a
+    ``DomainSource`` fetched in chunks so that memory stays flat."""
+
+    CHUNK = 2048
+
+    def __init__(self, domains):
+        self.source = domains
+        self.lazy = isinstance(domains, DomainSource)
+        self.n = domains.n_steps if self.lazy else len(domains.time)
+        self.j0, self.part = 0, (None if self.lazy else domains)
+
+    def at(self, k: int) -> tuple[JointDomains, int]:
+        """The domains holding step index ``k`` and the row of ``k`` in them."""
+        if self.lazy and (self.part is None or not self.j0 <= k < self.j0 + len(self.part.time)):
+            self.j0 = k
+            self.part = self.source.chunk(k, min(k + self.CHUNK, self.n))
+        return self.part, k - self.j0
+
+
+def _gather(steps: list[_Steps], k: int, attr: str, idx: np.ndarray) -> Interval:
+    lo, hi = [], []
+    for r in idx:
+        part, i = steps[r].at(k)
+        a = getattr(part, attr)
+        lo.append(a.lo[i])
+        hi.append(a.hi[i])
+    return Interval._unsafe(np.stack(lo), np.stack(hi))
+
+
+def _time(steps: list[_Steps], k: int, r: int) -> float:
+    part, i = steps[r].at(k)
+    return float(part.time[i])
 
 
 def track_batch(
@@ -125,7 +155,8 @@ def track_batch(
                 "empty", 0, 0.0, "the initial pose box holds no pose consistent with the first joint sample"
             )
     x = _keep(start.x, x, status == RUNNING)
-    lengths = np.array([len(r.domains.time) for r in runs])
+    steps = [_Steps(r.domains) for r in runs]
+    lengths = np.array([st.n for st in steps])
     kmax_all = int(lengths.max()) if nr else 0
     eps_w = np.array([r.platform_force for r in runs])
     for k in range(kmax_all):
@@ -133,13 +164,11 @@ def track_batch(
         if not active.any():
             break
         idx = np.flatnonzero(active)
-        q = _gather(runs, k, "q_step", active)
-        qd = _gather(runs, k, "qd_step", active)
-        qdd = _gather(runs, k, "qdd_step", active)
-        tau = _gather(runs, k, "tau_step", active)
-        h = Interval._unsafe(
-            np.array([runs[r].domains.h.lo[k] for r in idx]), np.array([runs[r].domains.h.hi[k] for r in idx])
-        )
+        q = _gather(steps, k, "q_step", idx)
+        qd = _gather(steps, k, "qd_step", idx)
+        qdd = _gather(steps, k, "qdd_step", idx)
+        tau = _gather(steps, k, "tau_step", idx)
+        h = _gather(steps, k, "h", idx)
         inp = StepInput(
             x=_rows(x, idx),
             v=_rows(v, idx),
@@ -148,8 +177,8 @@ def track_batch(
             qd=qd,
             qdd=qdd,
             tau=tau,
-            q_end=_gather(runs, k, "q_end", active),
-            qd_end=_gather(runs, k, "qd_end", active),
+            q_end=_gather(steps, k, "q_end", idx),
+            qd_end=_gather(steps, k, "qd_end", idx),
             eps_w=eps_w[idx],
         )
         res = stepper(params, inp, options)
@@ -158,7 +187,7 @@ def track_batch(
         w_pred_x = max_width(x_pred)
         w_pred_v = max_width(v_pred)
         for j, r in enumerate(idx):
-            t = float(runs[r].domains.time[k])
+            t = _time(steps, k, r)
             out = outcomes[r]
             if res.empty[j]:
                 status[r] = EMPTY
@@ -179,7 +208,7 @@ def track_batch(
         for j, r in enumerate(idx):
             if status[r] != RUNNING:
                 continue
-            t = float(runs[r].domains.time[k])
+            t = _time(steps, k, r)
             out = outcomes[r]
             row = {
                 "step": k + 1,
