@@ -31,12 +31,13 @@ boxes may lose the true pose without any sign of it (the paper's Section I).
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 
 from ampt_cli.interval import Interval, hull, mul, scale, sqr
 from ampt_cli.robots.base import RobotModel
-from ampt_cli.tracker.contraction import contract_cells
-from ampt_cli.tracker.step import StepInput, StepResult
+from ampt_cli.tracker.step import StepInput, StepResult, contract_step
 
 __all__ = [
     "METHODS", "INTERVAL_METHODS", "vmax_crude", "amax_crude", "vmax_step", "amax_step", "baseline_stepper",
@@ -62,35 +63,18 @@ def _symmetric(bound: float, shape) -> Interval:
 
 
 def _finish(robot, params, inp, options, x_whole, v_whole, x_pred, v_pred) -> StepResult:
-    """Step 2 (eqs. 29-32) on the crude boxes, packed like ``generic_step``'s result."""
-    cells = contract_cells(
-        robot,
-        x_pred,
-        v_pred,
-        inp.q_end,
-        inp.qd_end,
-        params,
-        options.pose_split,
-        options.param_split,
-        options.newton_iterations,
-    )
+    """Step 2 (eqs. 29-32) on the crude boxes, as ``generic_step`` does on its own."""
     b = x_pred.shape[0]
-    return StepResult(
+    crude = SimpleNamespace(
         x_whole=x_whole,
         v_whole=v_whole,
-        x_pred=x_pred,
-        v_pred=v_pred,
-        x=cells.x,
-        v=cells.v,
+        x_end=x_pred,
+        v_end=v_pred,
         proved=np.ones(b, dtype=bool),  # the crude box needs no proof: it holds by hypothesis
         empty=np.zeros(b, dtype=bool),
         iterations=np.zeros(b, dtype=np.int64),
-        mode=cells.mode,
-        unique=cells.unique,
-        alive=cells.alive,
-        near_type1=cells.near_type1,
-        inside=robot.in_workspace(x_pred, params),
     )
+    return contract_step(robot, params, inp, options, crude)
 
 
 def vmax_crude(x: Interval, h: Interval, vmax: float):

@@ -18,7 +18,7 @@ from ampt_cli.interval import Interval, gauss_seidel, intersect
 from ampt_cli.robots.base import RobotModel
 from ampt_cli.tracker.contraction import contract_cells
 
-__all__ = ["StepInput", "StepResult", "generic_step", "acceleration_enclosure"]
+__all__ = ["StepInput", "StepResult", "generic_step", "contract_step", "acceleration_enclosure"]
 
 
 @dataclass
@@ -73,10 +73,12 @@ def acceleration_enclosure(robot: RobotModel, params: Interval, q, qd, qdd, tau,
     return accel
 
 
-def generic_step(robot: RobotModel, params: Interval, inp: StepInput, options) -> StepResult:
-    """Step 1 (eq. 28, Algorithm 1) and step 2 (eqs. 29-32, sub-paving) for B runs."""
-    accel = acceleration_enclosure(robot, params, inp.q, inp.qd, inp.qdd, inp.tau, inp.eps_w[:, None])
-    flow = enclose_flow(inp.x, inp.v, inp.h, accel, options.kmax, options.delta, options.epsilon)
+def contract_step(robot: RobotModel, params: Interval, inp: StepInput, options, flow) -> StepResult:
+    """Step 2 (eqs. 29-32, sub-paving) on the predicted boxes of ``flow``.
+
+    ``flow`` holds ``x_whole, v_whole, x_end, v_end`` (B, n) and the per-row
+    ``proved, empty, iterations`` of whatever made the prediction.
+    """
     x_pred = intersect(flow.x_end, flow.x_whole)
     v_pred = intersect(flow.v_end, flow.v_whole)
     cells = contract_cells(
@@ -106,3 +108,10 @@ def generic_step(robot: RobotModel, params: Interval, inp: StepInput, options) -
         near_type1=cells.near_type1,
         inside=robot.in_workspace(x_pred, params),
     )
+
+
+def generic_step(robot: RobotModel, params: Interval, inp: StepInput, options) -> StepResult:
+    """Step 1 (eq. 28, Algorithm 1) and step 2 (eqs. 29-32, sub-paving) for B runs."""
+    accel = acceleration_enclosure(robot, params, inp.q, inp.qd, inp.qdd, inp.tau, inp.eps_w[:, None])
+    flow = enclose_flow(inp.x, inp.v, inp.h, accel, options.kmax, options.delta, options.epsilon)
+    return contract_step(robot, params, inp, options, flow)
