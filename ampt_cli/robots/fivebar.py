@@ -15,6 +15,8 @@ exactly), which is what B uses.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from ampt_cli.interval import (
@@ -284,6 +286,22 @@ class FiveBar:
             reach = xi[..., i] + xi[..., 2 + i]
             ok &= dist.lo <= reach.hi
         return ok
+
+    # -- compiled step ------------------------------------------------------
+    @property
+    def fused_step(self):
+        """The compiled tracker step (``robots/fivebar_fused.py``), or None without numba.
+
+        ``robot.fused_step(params, inputs, options)`` computes what
+        ``tracker.step.generic_step(robot, params, inputs, options)`` does; it
+        is None when numba cannot be imported, so the tracker's ``auto``
+        backend falls back to the numpy reference.
+        """
+        try:
+            from ampt_cli.robots import fivebar_fused
+        except ImportError:
+            return None
+        return partial(fivebar_fused.fused_step, self)
 
     # -- point models (floats; see robots/fivebar_point.py) -------------------
     def fk_point(self, q, xi, mode):
