@@ -47,29 +47,20 @@ def singles(logs, dextar_toml_path):
     return {(str(p), t): track_log(p, dextar_toml_path, tau_percent=t).summary for p in logs for t in TAUS}
 
 
-# Known tracker issue (reported to the lead): enclose_flow (inclusion/second_order.py) keeps
-# intersecting the boxes of rows proved early on every later iteration that other rows of the
-# batch still need, so a run's boxes depend on its batch mates (by ~1e-5 relative here).
-# Verdicts, modes and steps agree; widths are compared loosely until that is fixed, and
-# test_batched_widths_equal_single_runs_exactly states the exact equality.
-WIDTH_REL = 1e-2
 
 
-def _same(row: dict, summary: dict, exact: bool = False) -> None:
+def _same(row: dict, summary: dict) -> None:
     for k in COMPARED:
-        loose = k.endswith("_width") and not exact
-        expected = pytest.approx(summary[k], rel=WIDTH_REL) if loose else summary[k]
-        assert row[k] == expected, (k, row[k], summary[k])
+        assert row[k] == summary[k], (k, row[k], summary[k])
     changes = summary["mode_changes"]
     assert row["detection_time"] == (changes[0]["time"] if changes else None)
     assert row["mode_changes"] == len(changes)
 
 
-@pytest.mark.xfail(reason="enclose_flow couples the runs of a batch (see the comment above WIDTH_REL)", strict=False)
 def test_batched_widths_equal_single_runs_exactly(logs, singles, dextar_toml_path, tmp_path):
     result = run_sweep(logs, dextar_toml_path, TAUS, tmp_path / "exact", workers=1, chunk=4)
     for row in result.rows:
-        _same(row, singles[(row["recording"], row["tau_percent"])], exact=True)
+        _same(row, singles[(row["recording"], row["tau_percent"])])
 
 
 def test_parse_taus():

@@ -16,6 +16,7 @@ The truth files are read only here: the tracker sees the log and overlay.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -51,12 +52,13 @@ def recordings(tmp_path_factory):
     return out
 
 
-def _track(log: Path, taus, extra=None):
+def _track(log: Path, taus, extra=None, backend="auto"):
     cfg = config_for_log(CONFIG, log, extra)
     robot = make_robot(cfg.robot)
     rec = read_recording(log, cfg.log, cfg.sampling, cfg.encoder)
     specs = [prepare_run(rec, cfg, robot, name=f"{log.stem}@{t}", tau_percent=t) for t in taus]
-    return track_batch(robot, specs, TrackOptions.from_settings(cfg.tracker, robot.param_names))
+    options = dataclasses.replace(TrackOptions.from_settings(cfg.tracker, robot.param_names), backend=backend)
+    return track_batch(robot, specs, options)
 
 
 def _truth(log: Path):
@@ -90,11 +92,12 @@ def _assert_truth_inside(outcome, truth: pd.DataFrame, fine: pd.DataFrame) -> No
             assert np.all((row[lo] <= v) & (v <= row[hi])), f"{outcome.name} step {row['step']}: 1 kHz {c} leaves the step enclosure"
 
 
+@pytest.mark.parametrize("backend", ["numpy", "auto"])  # the reference, and the compiled step
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_truth_inside_every_box(recordings, name):
+def test_truth_inside_every_box(recordings, name, backend):
     log = recordings / f"{name}.csv"
     truth, fine, doc = _truth(log)
-    (outcome,) = _track(log, [10])
+    (outcome,) = _track(log, [10], backend=backend)
     _assert_truth_inside(outcome, truth, fine)
     # never a certified mode other than the true one at that instant
     modes = dict(zip(np.round(truth.time.to_numpy(), 9), truth["mode"].to_numpy()))
