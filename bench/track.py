@@ -77,11 +77,13 @@ class _Capture:
         return step
 
 
-def _track_timed(robot, specs, options):
+def _track_timed(robot, specs, options, keep_rows=True):
     """track_batch with a timestamp after every step: (outcomes, seconds per step)."""
     stamps = []
     t0 = time.perf_counter()
-    outcomes = track_batch(robot, specs, options, progress=lambda k, n: stamps.append(time.perf_counter()))
+    outcomes = track_batch(
+        robot, specs, options, progress=lambda k, n: stamps.append(time.perf_counter()), keep_rows=keep_rows
+    )
     return outcomes, np.diff(np.array([t0] + stamps))
 
 
@@ -161,7 +163,8 @@ def main() -> None:
     taus = np.linspace(4.0, 25.0, N_BATCH)
     specs = [prepare_run(rec, cfg, robot, name=f"b{i}", tau_percent=float(t)) for i, t in enumerate(taus)]
     cap = _Capture(robot, every=max(1, steps // 8))
-    outs, per_b = _track_timed(cap, specs, opt_fused)
+    # as a sweep runs it: summaries kept, per-step rows not built
+    outs, per_b = _track_timed(cap, specs, opt_fused, keep_rows=False)
     run_steps = sum(o.steps for o in outs)
     verdicts = {v: sum(o.verdict == v for o in outs) for v in sorted({o.verdict for o in outs})}
     active = np.array([sum(o.steps >= k for o in outs) for k in range(1, len(per_b) + 1)])

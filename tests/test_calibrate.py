@@ -44,7 +44,7 @@ def fake_tracker(monkeypatch):
     """A tracker whose verdict is a known function of ετ; records the batch sizes."""
     batches = []
 
-    def track_batch(robot, specs, options, on_steps=None, progress=None):
+    def track_batch(robot, specs, options, on_steps=None, progress=None, keep_rows=True):
         batches.append(len(specs))
         return [RunOutcome(name=s.name, tau_percent=s.tau_percent, verdict=_fake_verdict(s.tau_percent)) for s in specs]
 

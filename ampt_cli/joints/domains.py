@@ -33,6 +33,7 @@ step needs q(k+2)).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -109,6 +110,13 @@ def _central(q: np.ndarray, t: np.ndarray, e: Interval, k: np.ndarray):
     return vel, acc
 
 
+def _torque_hull(tau: np.ndarray, steps: np.ndarray, w: int) -> Interval:
+    """Hull of the logged torques at k-w .. k+w for each step k (clipped to the log)."""
+    idx = np.clip(steps[:, None] + np.arange(-w, w + 1)[None, :], 0, len(tau) - 1)
+    window = tau[idx]  # (K, 2w+1, m)
+    return Interval._unsafe(window.min(axis=1), window.max(axis=1))
+
+
 def joint_domains(
     time: np.ndarray,
     q: np.ndarray,
@@ -171,9 +179,7 @@ def joint_domains(
     q_step = add(add(q_hull, e), Interval(-over, over))
     # torque window k-w .. k+w, clipped to the recording
     w = int(torque_window)
-    lo_idx = np.clip(steps[:, None] + np.arange(-w, w + 1)[None, :], 0, n - 1)
-    window = tau[lo_idx]  # (K, 2w+1, m)
-    tau_step = add(Interval._unsafe(window.min(axis=1), window.max(axis=1)), eps_tau)
+    tau_step = add(_torque_hull(tau, steps, w), eps_tau)
     return JointDomains(
         time=time[steps],
         h=h,
@@ -208,7 +214,24 @@ class DomainSource:
         return max(len(self.time) - 3, 0)
 
     def chunk(self, j0: int, j1: int) -> JointDomains:
-        return joint_domains(
-            self.time, self.q, self.tau, self.e, self.eps_tau, self.torque_window, first=j0 + 1, stop=j1 + 1
-        )
+        # The joint domains do not depend on ετ: runs of one recording at
+        # several ετ (a sweep) share them, and only the torque row differs.
+        key = (id(self.time), id(self.q), id(self.tau), float(self.e.lo), float(self.e.hi), self.torque_window, j0, j1)
+        hit = _SHARED.get(key)
+        if hit is None or hit[0] is not self.time or hit[1] is not self.q or hit[2] is not self.tau:
+            zero = Interval(0.0)
+            base = joint_domains(self.time, self.q, self.tau, self.e, zero, self.torque_window, j0 + 1, j1 + 1)
+            raw = _torque_hull(self.tau, np.arange(j0 + 1, min(j1 + 1, len(self.time) - 2)), self.torque_window)
+            hit = (self.time, self.q, self.tau, base, raw)
+            _SHARED[key] = hit
+            while len(_SHARED) > _SHARED_MAX:
+                _SHARED.pop(next(iter(_SHARED)))
+        base, raw = hit[3], hit[4]
+        return dataclasses.replace(base, tau_step=add(raw, self.eps_tau))
+
+
+# chunk key -> (time, q, tau, domains, torque hull); the arrays are held so
+# that their ids cannot be reused while the entry lives
+_SHARED: dict = {}
+_SHARED_MAX = 64
 

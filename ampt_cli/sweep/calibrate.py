@@ -191,7 +191,7 @@ def calibrate(
         if on_round is not None:
             on_round(rounds, len(taus))
         specs = [prepare_run(rec, cfg, robot, tau_percent=t) for t in taus]
-        outcomes = track_batch(robot, specs, options, on_steps=lambda i, rows: None)
+        outcomes = track_batch(robot, specs, options, keep_rows=False)
         verdicts.update((t, o.verdict) for t, o in zip(taus, outcomes))
 
     evaluate([lo + (hi - lo) * i / (grid - 1) for i in range(grid)])

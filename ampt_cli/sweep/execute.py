@@ -198,13 +198,9 @@ def track_chunk(chunk: Chunk, progress: Callable[[str, float], None] | None = No
 
     robot = make_robot(chunk.robot)
     t0 = time.perf_counter()
-    outcomes = track_batch(robot, chunk.specs, chunk.options, on_steps=_drop_rows, progress=on_step)
+    outcomes = track_batch(robot, chunk.specs, chunk.options, progress=on_step, keep_rows=False)
     seconds = time.perf_counter() - t0
     return ChunkResult(chunk.id, [o.to_dict() for o in outcomes], seconds, peak_rss_mib())
-
-
-def _drop_rows(index: int, rows: list) -> None:
-    """A sweep keeps the summary of a run, not its per-step rows."""
 
 
 def run_chunks(

@@ -86,39 +86,74 @@ def _rows(a: Interval, idx) -> Interval:
     return Interval._unsafe(a.lo[idx], a.hi[idx])
 
 
-class _Steps:
-    """A run's step domains, step by step: a ``JointDomains`` as it is, or a
-    ``DomainSource`` fetched in chunks so that memory stays flat."""
-
-    CHUNK = 2048
-
-    def __init__(self, domains):
-        self.source = domains
-        self.lazy = isinstance(domains, DomainSource)
-        self.n = domains.n_steps if self.lazy else len(domains.time)
-        self.j0, self.part = 0, (None if self.lazy else domains)
-
-    def at(self, k: int) -> tuple[JointDomains, int]:
-        """The domains holding step index ``k`` and the row of ``k`` in them."""
-        if self.lazy and (self.part is None or not self.j0 <= k < self.j0 + len(self.part.time)):
-            self.j0 = k
-            self.part = self.source.chunk(k, min(k + self.CHUNK, self.n))
-        return self.part, k - self.j0
+_ATTRS = ("q_step", "qd_step", "qdd_step", "tau_step", "h", "q_end", "qd_end")
 
 
-def _gather(steps: list[_Steps], k: int, attr: str, idx: np.ndarray) -> Interval:
-    lo, hi = [], []
-    for r in idx:
-        part, i = steps[r].at(k)
-        a = getattr(part, attr)
-        lo.append(a.lo[i])
-        hi.append(a.hi[i])
-    return Interval._unsafe(np.stack(lo), np.stack(hi))
+class _BatchSteps:
+    """The step domains of every run, stacked chunk by chunk.
+
+    Each run's domains are a ``JointDomains`` or a ``DomainSource`` (made on
+    demand, so memory stays flat in the recording length).  Every ``CHUNK``
+    steps the next window of all runs is stacked into ``(runs, CHUNK, ...)``
+    arrays, so a step gathers its rows with one fancy index per field instead
+    of a Python loop over the runs.
+    """
+
+    CHUNK = 1024
+
+    def __init__(self, runs: list[RunSpec]):
+        self.sources = [r.domains for r in runs]
+        self.lengths = np.array(
+            [d.n_steps if isinstance(d, DomainSource) else len(d.time) for d in self.sources], dtype=np.int64
+        )
+        self.k0 = -(2**62)  # nothing loaded yet
+        self.data: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.time = np.empty((0, 0))
+
+    def _load(self, k: int) -> None:
+        n = len(self.sources)
+        width = self.CHUNK
+        parts = []
+        for d, length in zip(self.sources, self.lengths):
+            stop = min(k + width, int(length))
+            if stop <= k:
+                parts.append(None)
+            elif isinstance(d, DomainSource):
+                parts.append(d.chunk(k, stop))
+            else:
+                parts.append(_slice_domains(d, k, stop))
+        self.data = {}
+        for attr in _ATTRS:
+            proto = next(getattr(p, attr) for p in parts if p is not None)
+            shape = (n, width) + proto.lo.shape[1:]
+            lo, hi = np.full(shape, np.nan), np.full(shape, np.nan)
+            for r, part in enumerate(parts):
+                if part is not None:
+                    a = getattr(part, attr)
+                    lo[r, : len(a.lo)] = a.lo
+                    hi[r, : len(a.hi)] = a.hi
+            self.data[attr] = (lo, hi)
+        self.time = np.full((n, width), np.nan)
+        for r, part in enumerate(parts):
+            if part is not None:
+                self.time[r, : len(part.time)] = part.time
+        self.k0 = k
+
+    def gather(self, k: int, attr: str, idx: np.ndarray) -> Interval:
+        if not self.k0 <= k < self.k0 + self.CHUNK:
+            self._load(k)
+        lo, hi = self.data[attr]
+        return Interval._unsafe(lo[idx, k - self.k0], hi[idx, k - self.k0])
+
+    def times(self, k: int, idx: np.ndarray) -> np.ndarray:
+        if not self.k0 <= k < self.k0 + self.CHUNK:
+            self._load(k)
+        return self.time[idx, k - self.k0]
 
 
-def _time(steps: list[_Steps], k: int, r: int) -> float:
-    part, i = steps[r].at(k)
-    return float(part.time[i])
+def _slice_domains(d: JointDomains, k0: int, k1: int) -> JointDomains:
+    cut = {a: Interval._unsafe(getattr(d, a).lo[k0:k1], getattr(d, a).hi[k0:k1]) for a in _ATTRS}
+    return JointDomains(time=d.time[k0:k1], **cut)
 
 
 def track_batch(
@@ -127,19 +162,25 @@ def track_batch(
     options: TrackOptions,
     on_steps: Callable[[int, StepLog], None] | None = None,
     progress: Callable[[int, int], None] | None = None,
+    keep_rows: bool = True,
 ) -> list[RunOutcome]:
     """Track every run; returns one :class:`RunOutcome` per run, in order.
 
     ``on_steps(run_index, log)`` receives each run's per-step rows as they are
-    made (for chunked writing); without it they are kept in the outcome.
+    made (for chunked writing); without it they are kept in the outcome,
+    unless ``keep_rows`` is false (sweeps keep summaries only).
     """
+    need_rows = on_steps is not None or keep_rows
     nr = len(runs)
     params = robot.params
     stepper = _stepper(robot, options)
     x = Interval._unsafe(np.stack([r.x0.lo for r in runs]), np.stack([r.x0.hi for r in runs]))
     v = Interval._unsafe(np.stack([r.v0.lo for r in runs]), np.stack([r.v0.hi for r in runs]))
     q0 = Interval._unsafe(np.stack([r.q0.lo for r in runs]), np.stack([r.q0.hi for r in runs]))
-    outcomes = [RunOutcome(name=r.name, tau_percent=r.tau_percent, platform_force=r.platform_force) for r in runs]
+    outcomes = [
+        RunOutcome(name=r.name, tau_percent=r.tau_percent, platform_force=r.platform_force, keep_rows=keep_rows)
+        for r in runs
+    ]
     # the initial box, contracted with the first joint sample (no velocity yet)
     no_qd = Interval._unsafe(np.full(q0.shape, -np.inf), np.full(q0.shape, np.inf))
     start = contract_cells(
@@ -155,8 +196,8 @@ def track_batch(
                 "empty", 0, 0.0, "the initial pose box holds no pose consistent with the first joint sample"
             )
     x = _keep(start.x, x, status == RUNNING)
-    steps = [_Steps(r.domains) for r in runs]
-    lengths = np.array([st.n for st in steps])
+    steps = _BatchSteps(runs)
+    lengths = steps.lengths
     kmax_all = int(lengths.max()) if nr else 0
     eps_w = np.array([r.platform_force for r in runs])
     for k in range(kmax_all):
@@ -164,11 +205,11 @@ def track_batch(
         if not active.any():
             break
         idx = np.flatnonzero(active)
-        q = _gather(steps, k, "q_step", idx)
-        qd = _gather(steps, k, "qd_step", idx)
-        qdd = _gather(steps, k, "qdd_step", idx)
-        tau = _gather(steps, k, "tau_step", idx)
-        h = _gather(steps, k, "h", idx)
+        q = steps.gather(k, "q_step", idx)
+        qd = steps.gather(k, "qd_step", idx)
+        qdd = steps.gather(k, "qdd_step", idx)
+        tau = steps.gather(k, "tau_step", idx)
+        h = steps.gather(k, "h", idx)
         inp = StepInput(
             x=_rows(x, idx),
             v=_rows(v, idx),
@@ -177,8 +218,8 @@ def track_batch(
             qd=qd,
             qdd=qdd,
             tau=tau,
-            q_end=_gather(steps, k, "q_end", idx),
-            qd_end=_gather(steps, k, "qd_end", idx),
+            q_end=steps.gather(k, "q_end", idx),
+            qd_end=steps.gather(k, "qd_end", idx),
             eps_w=eps_w[idx],
         )
         res = stepper(params, inp, options)
@@ -186,59 +227,34 @@ def track_batch(
         x_pred, v_pred = res.x_pred, res.v_pred
         w_pred_x = max_width(x_pred)
         w_pred_v = max_width(v_pred)
+        times = steps.times(k, idx).tolist()
+        stops = _stops(res, options)
         for j, r in enumerate(idx):
-            t = _time(steps, k, r)
-            out = outcomes[r]
-            if res.empty[j]:
-                status[r] = EMPTY
-                out.stop("empty", k + 1, t, "the acceleration enclosure is empty: models and bounds disagree")
-                continue
-            if not res.proved[j]:
-                status[r] = DIVERGED
-                out.stop("diverged", k + 1, t, f"no enclosure of the step proved in {options.kmax} inflations")
-                continue
-            if res.alive[j] == 0:
-                status[r] = EMPTY
-                out.stop("empty", k + 1, t, "no pose is consistent with the measured joints")
-                continue
+            if stops[j] is not None:
+                status[r] = EMPTY if stops[j][0] == "empty" else DIVERGED
+                outcomes[r].stop(stops[j][0], k + 1, times[j], stops[j][1])
         xn = _keep(res.x, x_pred, np.ones(len(idx), bool))
         vn = _keep(res.v, v_pred, np.ones(len(idx), bool))
         wx = max_width(xn)
         wv = max_width(vn)
+        cols = _columns(res, xn, vn, wx, wv, w_pred_x, w_pred_v) if need_rows else None
+        wx_l, wv_l, mode_l = wx.tolist(), wv.tolist(), res.mode.tolist()
+        uniq_l, near_l = res.unique.tolist(), res.near_type1.tolist()
         for j, r in enumerate(idx):
             if status[r] != RUNNING:
                 continue
-            t = _time(steps, k, r)
+            t = times[j]
             out = outcomes[r]
-            row = {
-                "step": k + 1,
-                "time": t,
-                "x_lo": xn.lo[j, 0], "x_hi": xn.hi[j, 0], "y_lo": xn.lo[j, 1], "y_hi": xn.hi[j, 1],
-                "vx_lo": vn.lo[j, 0], "vx_hi": vn.hi[j, 0], "vy_lo": vn.lo[j, 1], "vy_hi": vn.hi[j, 1],
-                # Algorithm 1's enclosure of the whole step [t_{k-1}, t_k]
-                "xw_lo": res.x_whole.lo[j, 0], "xw_hi": res.x_whole.hi[j, 0],
-                "yw_lo": res.x_whole.lo[j, 1], "yw_hi": res.x_whole.hi[j, 1],
-                "vxw_lo": res.v_whole.lo[j, 0], "vxw_hi": res.v_whole.hi[j, 0],
-                "vyw_lo": res.v_whole.lo[j, 1], "vyw_hi": res.v_whole.hi[j, 1],
-                "pred_pose_width": float(w_pred_x[j]),
-                "pred_vel_width": float(w_pred_v[j]),
-                "pose_width": float(wx[j]),
-                "vel_width": float(wv[j]),
-                "pose_efficiency": _efficiency(wx[j], w_pred_x[j]),
-                "vel_efficiency": _efficiency(wv[j], w_pred_v[j]),
-                "mode": int(res.mode[j]),
-                "unique": bool(res.unique[j]),
-                "cells": int(res.alive[j]),
-                "near_type1": bool(res.near_type1[j]),
-                "flow_iterations": int(res.iterations[j]),
-            }
-            out.record(row, on_steps, r)
-            if wx[j] > options.diverged_width or not inside[j]:
+            row = None
+            if need_rows:
+                row = {"step": k + 1, "time": t, **{c: v[j] for c, v in cols.items()}}
+            out.record_step(k + 1, t, mode_l[j], wx_l[j], wv_l[j], uniq_l[j], near_l[j], row, on_steps, r)
+            if wx_l[j] > options.diverged_width or not inside[j]:
                 status[r] = DIVERGED
                 why = "left the workspace" if not inside[j] else f"pose box wider than {options.diverged_width} m"
                 out.stop("diverged", k + 1, t, why)
             elif k == lengths[r] - 1:
-                ok = out.last_mode != 0 and res.mode[j] != 0 and wx[j] <= options.success_width
+                ok = out.last_mode != 0 and mode_l[j] != 0 and wx_l[j] <= options.success_width
                 status[r] = SUCCESS if ok else DIVERGED
                 out.stop(
                     "success" if ok else "diverged",
@@ -270,11 +286,42 @@ def _stepper(robot: RobotModel, options: TrackOptions):
     return fused
 
 
-def _efficiency(after: float, before: float) -> float:
-    """Relative width reduction of the contraction (the paper's Fig. 5)."""
-    if not np.isfinite(before) or before <= 0:
-        return float("nan")
-    return float(1.0 - after / before)
+def _stops(res, options) -> list:
+    """Per row: None, or (verdict, reason) when the step ended the run."""
+    out = []
+    for empty, proved, alive in zip(res.empty.tolist(), res.proved.tolist(), res.alive.tolist()):
+        if empty:
+            out.append(("empty", "the acceleration enclosure is empty: models and bounds disagree"))
+        elif not proved:
+            out.append(("diverged", f"no enclosure of the step proved in {options.kmax} inflations"))
+        elif alive == 0:
+            out.append(("empty", "no pose is consistent with the measured joints"))
+        else:
+            out.append(None)
+    return out
+
+
+def _columns(res, xn, vn, wx, wv, w_pred_x, w_pred_v) -> dict[str, list]:
+    """The per-step table's columns for the rows of a step, as Python lists."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        eff_x = np.where(np.isfinite(w_pred_x) & (w_pred_x > 0), 1.0 - wx / w_pred_x, np.nan)
+        eff_v = np.where(np.isfinite(w_pred_v) & (w_pred_v > 0), 1.0 - wv / w_pred_v, np.nan)
+    cols = {
+        "x_lo": xn.lo[:, 0], "x_hi": xn.hi[:, 0], "y_lo": xn.lo[:, 1], "y_hi": xn.hi[:, 1],
+        "vx_lo": vn.lo[:, 0], "vx_hi": vn.hi[:, 0], "vy_lo": vn.lo[:, 1], "vy_hi": vn.hi[:, 1],
+        # Algorithm 1's enclosure of the whole step [t_{k-1}, t_k]
+        "xw_lo": res.x_whole.lo[:, 0], "xw_hi": res.x_whole.hi[:, 0],
+        "yw_lo": res.x_whole.lo[:, 1], "yw_hi": res.x_whole.hi[:, 1],
+        "vxw_lo": res.v_whole.lo[:, 0], "vxw_hi": res.v_whole.hi[:, 0],
+        "vyw_lo": res.v_whole.lo[:, 1], "vyw_hi": res.v_whole.hi[:, 1],
+        "pred_pose_width": w_pred_x, "pred_vel_width": w_pred_v,
+        "pose_width": wx, "vel_width": wv,
+        # relative width reduction of the contraction (the paper's Fig. 5)
+        "pose_efficiency": eff_x, "vel_efficiency": eff_v,
+        "mode": res.mode.astype(np.int64), "unique": res.unique, "cells": res.alive.astype(np.int64),
+        "near_type1": res.near_type1, "flow_iterations": res.iterations.astype(np.int64),
+    }
+    return {c: np.asarray(v).tolist() for c, v in cols.items()}
 
 
 def _keep(new: Interval, old: Interval, mask: np.ndarray) -> Interval:

@@ -45,23 +45,36 @@ class RunOutcome:
     rows: list[dict[str, Any]] = field(default_factory=list)
     keep_rows: bool = True
 
-    def record(self, row: dict, sink: Callable[[int, list], None] | None, index: int) -> None:
-        """Take one step's row: update the summary, then keep or stream it."""
+    def record_step(
+        self,
+        step: int,
+        time: float,
+        mode: int,
+        pose_width: float,
+        vel_width: float,
+        unique: bool,
+        near_type1: bool,
+        row: dict | None,
+        sink: Callable[[int, list], None] | None,
+        index: int,
+    ) -> None:
+        """Take one step: update the summary, then stream or keep its row."""
         self.steps += 1
-        mode = row["mode"]
         if mode == 0:
-            self.undecided_steps.append(row["step"])
+            self.undecided_steps.append(step)
         elif self.last_mode == 0:
             self.last_mode = mode  # first certification: no change to report
         elif mode != self.last_mode:
-            self.mode_changes.append({"time": row["time"], "step": row["step"], "from": self.last_mode, "to": mode})
+            self.mode_changes.append({"time": time, "step": step, "from": self.last_mode, "to": mode})
             self.last_mode = mode
         self.final_mode = mode
-        self.max_pose_width = max(self.max_pose_width, row["pose_width"])
-        self.max_vel_width = max(self.max_vel_width, row["vel_width"])
-        self.final_pose_width = row["pose_width"]
-        self.unique_steps += int(row["unique"])
-        self.type1_steps += int(row["near_type1"])
+        self.max_pose_width = max(self.max_pose_width, pose_width)
+        self.max_vel_width = max(self.max_vel_width, vel_width)
+        self.final_pose_width = pose_width
+        self.unique_steps += int(unique)
+        self.type1_steps += int(near_type1)
+        if row is None:
+            return
         if sink is not None:
             sink(index, [row])
         elif self.keep_rows:
