@@ -33,3 +33,18 @@ def write_file(tmp_path: Path) -> Callable[[str, str], Path]:
         return path
 
     return write
+
+
+# --- every CPU rounding mode in turn, set with the C library's fesetround ----
+from fenv import LIBM, MODES  # noqa: E402
+
+
+@pytest.fixture(params=sorted(MODES))
+def rounding(request):
+    """The name of the rounding mode in force for the test (restored after)."""
+    old = LIBM.fegetround()
+    assert LIBM.fesetround(MODES[request.param]) == 0
+    try:
+        yield request.param
+    finally:
+        LIBM.fesetround(old)

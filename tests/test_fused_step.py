@@ -15,12 +15,9 @@
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import dataclasses
 import json
 import math
-import platform
 import sys
 from pathlib import Path
 
@@ -40,6 +37,7 @@ from ampt_cli.tracker.step import StepInput, generic_step
 
 numba = pytest.importorskip("numba")
 from ampt_cli.robots import fivebar_fused  # noqa: E402
+from fenv import LIBM, MODES
 
 CONFIG = Path(__file__).resolve().parent.parent / "configs" / "dextar.toml"
 TAUS = (1, 2, 5, 10, 15, 20, 25, 30)
@@ -294,22 +292,7 @@ def test_empty_batch_and_one_run(sources):
 
 
 # ------------------------------------------------------------------ (c) rounding modes, fallback
-_libm = ctypes.CDLL(ctypes.util.find_library("m") or None)
-_MODES = (
-    {"nearest": 0x000, "down": 0x400, "up": 0x800, "zero": 0xC00}
-    if platform.machine() in ("x86_64", "AMD64")
-    else {"nearest": 0x000, "up": 0x400000, "down": 0x800000, "zero": 0xC00000}
-)
-
-
-@pytest.fixture(params=sorted(_MODES))
-def rounding(request):
-    old = _libm.fegetround()
-    assert _libm.fesetround(_MODES[request.param]) == 0
-    try:
-        yield request.param
-    finally:
-        _libm.fesetround(old)
+# the `rounding` fixture (every CPU rounding mode in turn) is in conftest.py
 
 
 @pytest.fixture(scope="module")
@@ -335,7 +318,7 @@ def test_step_takes_the_nextafter_path_off_nearest_and_stays_sound(small_batch, 
         m = ref.proved
         for name in BOXES:
             assert np.array_equal(getattr(res, name).lo[m], getattr(ref, name).lo[m], equal_nan=True), name
-    _libm.fesetround(_MODES["nearest"])  # pandas and the checks in the usual mode
+    LIBM.fesetround(MODES["nearest"])  # pandas and the checks in the usual mode
     _assert_sound(res, picks, f"fused, rounding {rounding}")
     assert res.proved.sum() >= 6
 

@@ -16,10 +16,7 @@
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import math
-import platform
 from fractions import Fraction
 
 import numpy as np
@@ -33,6 +30,7 @@ from ampt_cli.interval import constants
 from ampt_cli.interval import jit as J
 from ampt_cli.interval.reverse import mul_rev as np_mul_rev
 from ampt_cli.interval.reverse import sqr_rev as np_sqr_rev
+from fenv import LIBM, MODES
 
 PREC = 320  # products are exact, quotients / sqrt / sin / cos balls ~1e-96 wide
 SUM_PREC = 2200  # a sum of two doubles is exact at this precision
@@ -40,22 +38,7 @@ FMAX = 1.7976931348623157e308
 TINY = 5e-324
 SETTINGS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
-_libm = ctypes.CDLL(ctypes.util.find_library("m") or None)
-_MODES = (
-    {"nearest": 0x000, "down": 0x400, "up": 0x800, "zero": 0xC00}
-    if platform.machine() in ("x86_64", "AMD64")
-    else {"nearest": 0x000, "up": 0x400000, "down": 0x800000, "zero": 0xC00000}
-)
-
-
-@pytest.fixture(params=sorted(_MODES))
-def rounding(request):
-    old = _libm.fegetround()
-    assert _libm.fesetround(_MODES[request.param]) == 0
-    try:
-        yield request.param
-    finally:
-        _libm.fesetround(old)
+# the `rounding` fixture (every CPU rounding mode in turn) is in conftest.py
 
 
 # ------------------------------------------------------------------ exact references
@@ -541,8 +524,8 @@ def test_primitives_stay_outward_in_every_mode(rounding, x, y, t):
         "sin": J.sin(*t, fast),
         "cos": J.cos(*t, fast),
     }
-    old = _libm.fegetround()
-    _libm.fesetround(_MODES["nearest"])  # arb and Fraction work in any mode; be safe anyway
+    old = LIBM.fegetround()
+    LIBM.fesetround(MODES["nearest"])  # arb and Fraction work in any mode; be safe anyway
     try:
         with ctx.workprec(PREC):
             check("add", ours["add"], (ref_sum(x[0], y[0]), ref_sum(x[1], y[1])), 2)
@@ -556,4 +539,4 @@ def test_primitives_stay_outward_in_every_mode(rounding, x, y, t):
             check("sin", ours["sin"], ref_trig(t, "sin"), None)
             check("cos", ours["cos"], ref_trig(t, "cos"), None)
     finally:
-        _libm.fesetround(old)
+        LIBM.fesetround(old)

@@ -7,9 +7,6 @@ check small and large batches against exact rational arithmetic.
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
-import platform
 from fractions import Fraction
 
 import numpy as np
@@ -20,23 +17,7 @@ from ampt_cli.interval._round import down, up
 
 _LARGE = 2048
 
-_libm = ctypes.CDLL(ctypes.util.find_library("m") or None)
-# <fenv.h> on x86-64 and aarch64 glibc
-_MODES = (
-    {"nearest": 0x000, "down": 0x400, "up": 0x800, "zero": 0xC00}
-    if platform.machine() in ("x86_64", "AMD64")
-    else {"nearest": 0x000, "up": 0x400000, "down": 0x800000, "zero": 0xC00000}
-)
-
-
-@pytest.fixture(params=sorted(_MODES))
-def rounding(request):
-    old = _libm.fegetround()
-    assert _libm.fesetround(_MODES[request.param]) == 0
-    try:
-        yield request.param
-    finally:
-        _libm.fesetround(old)
+# the `rounding` fixture (every CPU rounding mode in turn) is in conftest.py
 
 
 def _data(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
