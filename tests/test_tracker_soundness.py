@@ -52,7 +52,7 @@ def recordings(tmp_path_factory):
     return out
 
 
-def _track(log: Path, taus, extra=None, backend="auto"):
+def _track(log: Path, taus, extra=None, backend="fused"):
     cfg = config_for_log(CONFIG, log, extra)
     robot = make_robot(cfg.robot)
     rec = read_recording(log, cfg.log, cfg.sampling, cfg.encoder)
@@ -92,7 +92,7 @@ def _assert_truth_inside(outcome, truth: pd.DataFrame, fine: pd.DataFrame) -> No
             assert np.all((row[lo] <= v) & (v <= row[hi])), f"{outcome.name} step {row['step']}: 1 kHz {c} leaves the step enclosure"
 
 
-@pytest.mark.parametrize("backend", ["numpy", "auto"])  # the reference, and the compiled step
+@pytest.mark.parametrize("backend", ["numpy", "fused"])  # the reference, and the compiled step
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_truth_inside_every_box(recordings, name, backend):
     log = recordings / f"{name}.csv"
