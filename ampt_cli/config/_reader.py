@@ -9,6 +9,7 @@ is looked up in the key-path origins recorded while merging.
 from __future__ import annotations
 
 import datetime as _dt
+import sys
 from collections.abc import Mapping
 from decimal import Decimal
 from typing import Any, NoReturn
@@ -16,6 +17,8 @@ from typing import Any, NoReturn
 from ampt_cli.config.schema import Bounds
 from ampt_cli.errors import ConfigError
 from ampt_cli.interval.constants import enclose_decimal
+
+_FLOAT_MAX = Decimal(sys.float_info.max)
 
 __all__ = ["Origins", "MISSING", "Reader", "type_name", "enclose_interval"]
 
@@ -106,6 +109,8 @@ class Reader:
             self.wrong_type(path, value, "number")
         if isinstance(value, Decimal) and not value.is_finite():
             self.fail(path, f"{value} is not finite", "a finite number")
+        if abs(value) > _FLOAT_MAX:
+            self.fail(path, f"{value} is beyond the float range", "a number of magnitude below 1.7e308")
         return value
 
     def integer(self, value: Any, path: tuple[str, ...], minimum: int | None = None, maximum: int | None = None) -> int:

@@ -9,6 +9,7 @@ containing the exact value of its text, compared exactly with
 from __future__ import annotations
 
 import math
+import sys
 from decimal import Decimal
 from fractions import Fraction
 
@@ -17,7 +18,14 @@ __all__ = ["enclose_decimal", "enclose_fraction", "PI", "TWO_PI", "HALF_PI"]
 
 def enclose_fraction(value: Fraction) -> tuple[float, float]:
     """Tightest ``(lo, hi)`` floats with ``lo <= value <= hi``."""
-    f = float(value)  # correctly rounded to nearest by CPython
+    try:
+        f = float(value)  # correctly rounded to nearest by CPython
+    except OverflowError:  # beyond the float range: an unbounded side
+        big = sys.float_info.max
+        return (big, math.inf) if value > 0 else (-math.inf, -big)
+    if math.isinf(f):
+        big = sys.float_info.max
+        return (big, math.inf) if value > 0 else (-math.inf, -big)
     exact = Fraction(f)
     if exact == value:
         return f, f
