@@ -1,0 +1,40 @@
+"""Ctrl-C during `ampt track`: exit status 130 and no partial output file."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from kinematic_logs import TS, write_log
+
+ROOT = Path(__file__).resolve().parent.parent
+AMPT = Path(sys.executable).with_name("ampt")
+
+
+def test_sigint_exits_130_and_leaves_no_partial_file(tmp_path):
+    t = np.arange(0.0, 300.0, TS)  # 5 minutes: far longer than the wait below
+    x = np.stack([0.09 + 0.01 * np.sin(np.pi * t), 0.068 + 0.005 * np.sin(2 * np.pi * t)], -1)
+    v = np.stack([0.01 * np.pi * np.cos(np.pi * t), 0.01 * np.pi * np.cos(2 * np.pi * t)], -1)
+    a = np.stack([-0.01 * np.pi**2 * np.sin(np.pi * t), -0.02 * np.pi**2 * np.sin(2 * np.pi * t)], -1)
+    log, _ = write_log(tmp_path, "long", t, x, v, a)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [str(AMPT), "track", str(log), "--config", str(ROOT / "configs" / "dextar.toml"), "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    # wait until the step table is being written (the run is under way)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list(out.glob(".tmp-steps*")):
+        time.sleep(0.1)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "interrupted"
+    assert not (out / "steps.parquet").exists() and not (out / "summary.json").exists()
+    assert not list(out.glob(".tmp-*")), "a temporary file was left behind"
