@@ -361,3 +361,17 @@ def test_tracker_outcomes_equal_the_numpy_backend(recordings):
 
 # (b) the soundness suite (truth in every box, no false positive, ...) runs on
 # the compiled step in tests/test_tracker_soundness.py, parametrized by backend.
+
+
+def test_parallel_kernel_equals_the_serial_one(batches, monkeypatch):
+    """Large batches take the threaded kernel: same floats, same flags as the serial one."""
+    for picks, inp, _, serial in batches:
+        robot, options = picks[0][0].robot, picks[0][0].options
+        monkeypatch.setattr(fivebar_fused, "PARALLEL_MIN_RUNS", 1)
+        par = robot.fused_step(robot.params, inp, options)
+        monkeypatch.setattr(fivebar_fused, "PARALLEL_MIN_RUNS", None)
+        for name in FLAGS:
+            assert np.array_equal(getattr(par, name), getattr(serial, name)), name
+        for name in BOXES:
+            a, b = getattr(par, name), getattr(serial, name)
+            assert np.array_equal(a.lo, b.lo, equal_nan=True) and np.array_equal(a.hi, b.hi, equal_nan=True), name

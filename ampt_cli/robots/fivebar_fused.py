@@ -38,12 +38,14 @@ x_whole, v_whole, x_pred, v_pred, x, v; ``flag (8, B)`` int64: proved,
 empty, iterations, mode, unique, alive, near_type1, inside.
 
 Parallelism: a second kernel (``parallel=True``, ``prange`` over runs) is
-used for batches of ``PARALLEL_MIN_RUNS`` runs or more.  It is off by
-default (``None``): on the shared 2-vCPU machine measured it ran 1.3x faster
-than the serial kernel when the machine was quiet and 2x slower when other
-processes were busy, and ``ampt sweep`` already spreads chunks over local
-processes (threads on top would oversubscribe the cores);
-``bench/track.py --parallel`` measures it.  Worker threads keep the
+used for batches of ``PARALLEL_MIN_RUNS`` (64) runs or more when numba
+has more than one thread.  On the 2-vCPU machine it ran 1.3-1.9x faster than
+the serial kernel when the machine was quiet, and 2x slower when other
+processes kept the cores busy: set ``NUMBA_NUM_THREADS=1`` on a loaded
+machine.  ``ampt sweep`` already spreads chunks over local processes and
+gives each worker cores / workers threads, so it does not oversubscribe.
+``bench/track.py --parallel`` measures it; a test checks it gives the serial
+kernel's floats.  Worker threads keep the
 floating-point environment they were created with, so each worker re-runs
 the rounding probe and falls back to ``nextafter`` if it fails.
 
@@ -59,7 +61,7 @@ import hashlib
 from pathlib import Path
 
 import numpy as np
-from numba import njit, prange
+from numba import get_num_threads, njit, prange
 
 from ampt_cli.interval import Interval
 from ampt_cli.interval.jit import PROBE as _PROBE
@@ -91,7 +93,7 @@ from ampt_cli.interval.jit import (
 
 __all__ = ["fused_step", "PARALLEL_MIN_RUNS", "warm_up"]
 
-PARALLEL_MIN_RUNS: int | None = None  # batches at least this large use the parallel kernel
+PARALLEL_MIN_RUNS: int | None = 64  # batches at least this large use the parallel kernel (None: never)
 REFINE = 1  # enclose_flow's default (generic_step does not change it)
 
 _jit = njit(cache=True, error_model="numpy")
@@ -825,7 +827,7 @@ def fused_step(robot, params: Interval, inp, options, fast: bool | None = None):
             pose, parts, int(options.newton_iterations))
     if fast is None:
         fast = rounds_to_nearest()  # the precondition of the cheap rounding, checked right before the call
-    if PARALLEL_MIN_RUNS is not None and nb >= PARALLEL_MIN_RUNS:
+    if PARALLEL_MIN_RUNS is not None and nb >= PARALLEL_MIN_RUNS and get_num_threads() > 1:
         _kernel_parallel(*args, fast, box, flag, _PROBE)
     else:
         _kernel_serial(*args, fast, box, flag)
