@@ -48,3 +48,19 @@ def rounding(request):
         yield request.param
     finally:
         LIBM.fesetround(old)
+
+
+# --- the simulated recordings with ground truth, made once per session ------
+@pytest.fixture(scope="session")
+def recordings(tmp_path_factory) -> Path:
+    """Folder of the recordings of ``sim_cases.CASES`` (logs, overlays, truth)."""
+    from sim_cases import CASES
+
+    from ampt_cli.config import load_config
+    from ampt_cli.simulate import simulate
+
+    out = tmp_path_factory.mktemp("sim")
+    cfg = load_config(REPO_ROOT / "configs" / "dextar.toml")
+    for name, (kind, alpha, v, seed) in CASES.items():
+        simulate(kind, cfg, out, name, seed=seed, alpha_deg=alpha, v_sing=v)
+    return out

@@ -16,21 +16,19 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import sys
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
 
+from sim_cases import read_truth
 from ampt_cli.config import config_for_log, load_config
 from ampt_cli.interval import Interval
 from ampt_cli.io import read_recording
 from ampt_cli.pipeline import prepare_run
 from ampt_cli.robots import make_robot
-from ampt_cli.simulate import simulate
 from ampt_cli.tracker import TrackOptions, track_batch
 from ampt_cli.tracker.run import _stepper
 from ampt_cli.tracker.step import StepInput, generic_step
@@ -42,34 +40,9 @@ from fenv import LIBM, MODES
 CONFIG = Path(__file__).resolve().parent.parent / "configs" / "dextar.toml"
 TAUS = (1, 2, 5, 10, 15, 20, 25, 30)
 
-CASES = {
-    "crossing90": ("crossing", 90.0, 0.779, 11),
-    "crossing45": ("crossing", 45.0, 0.974, 12),
-    "bounce75": ("bounce", 75.0, 0.58, 13),
-    "inside": ("inside", 90.0, 0.5, 14),
-    "crossback": ("cross-back", 90.0, 0.779, 15),
-}
 
 BOXES = ("x_whole", "v_whole", "x_pred", "v_pred", "x", "v")
 FLAGS = ("proved", "empty", "iterations", "mode", "unique", "alive", "near_type1", "inside")
-
-
-@pytest.fixture(scope="module")
-def recordings(tmp_path_factory):
-    out = tmp_path_factory.mktemp("sim")
-    cfg = load_config(CONFIG)
-    for name, (kind, alpha, v, seed) in CASES.items():
-        simulate(kind, cfg, out, name, seed=seed, alpha_deg=alpha, v_sing=v)
-    return out
-
-
-def _truth(log: Path):
-    base = log.with_suffix("")
-    return (
-        pd.read_parquet(f"{base}.truth.parquet"),
-        pd.read_parquet(f"{base}.truth-fine.parquet"),
-        json.loads(Path(f"{base}.truth.json").read_text()),
-    )
 
 
 def _fused(options: TrackOptions) -> TrackOptions:
@@ -88,7 +61,7 @@ class Source:
         dom = self.spec.domains  # a DomainSource (made in chunks) or the JointDomains themselves
         self.domains = dom.chunk(0, dom.n_steps) if hasattr(dom, "chunk") else dom
         self.options = TrackOptions.from_settings(cfg.tracker, self.robot.param_names)
-        self.truth, self.fine, _ = _truth(log)
+        self.truth, self.fine, _ = read_truth(log)
         self.t = self.truth.time.to_numpy()
         self.ft = self.fine.time.to_numpy()
 

@@ -17,13 +17,13 @@ The truth files are read only here: the tracker sees the log and overlay.
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from sim_cases import CASES, read_truth
 from ampt_cli.config import config_for_log, load_config
 from ampt_cli.io import read_recording
 from ampt_cli.pipeline import prepare_run
@@ -34,23 +34,6 @@ from ampt_cli.tracker import TrackOptions, track_batch
 CONFIG = Path(__file__).resolve().parent.parent / "configs" / "dextar.toml"
 TAUS = (1, 2, 5, 10, 15, 20, 25, 30)
 
-CASES = {
-    "crossing90": ("crossing", 90.0, 0.779, 11),
-    "crossing45": ("crossing", 45.0, 0.974, 12),
-    "bounce75": ("bounce", 75.0, 0.58, 13),
-    "inside": ("inside", 90.0, 0.5, 14),
-    "crossback": ("cross-back", 90.0, 0.779, 15),
-}
-
-
-@pytest.fixture(scope="module")
-def recordings(tmp_path_factory):
-    out = tmp_path_factory.mktemp("sim")
-    cfg = load_config(CONFIG)
-    for name, (kind, alpha, v, seed) in CASES.items():
-        simulate(kind, cfg, out, name, seed=seed, alpha_deg=alpha, v_sing=v)
-    return out
-
 
 def _track(log: Path, taus, extra=None, backend="fused"):
     cfg = config_for_log(CONFIG, log, extra)
@@ -59,15 +42,6 @@ def _track(log: Path, taus, extra=None, backend="fused"):
     specs = [prepare_run(rec, cfg, robot, name=f"{log.stem}@{t}", tau_percent=t) for t in taus]
     options = dataclasses.replace(TrackOptions.from_settings(cfg.tracker, robot.param_names), backend=backend)
     return track_batch(robot, specs, options)
-
-
-def _truth(log: Path):
-    base = log.with_suffix("")
-    return (
-        pd.read_parquet(f"{base}.truth.parquet"),
-        pd.read_parquet(f"{base}.truth-fine.parquet"),
-        json.loads(Path(f"{base}.truth.json").read_text()),
-    )
 
 
 def _assert_truth_inside(outcome, truth: pd.DataFrame, fine: pd.DataFrame) -> None:
@@ -96,7 +70,7 @@ def _assert_truth_inside(outcome, truth: pd.DataFrame, fine: pd.DataFrame) -> No
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_truth_inside_every_box(recordings, name, backend):
     log = recordings / f"{name}.csv"
-    truth, fine, doc = _truth(log)
+    truth, fine, doc = read_truth(log)
     (outcome,) = _track(log, [10], backend=backend)
     _assert_truth_inside(outcome, truth, fine)
     # never a certified mode other than the true one at that instant
@@ -108,7 +82,7 @@ def test_truth_inside_every_box(recordings, name, backend):
 
 def test_bounce_never_a_false_positive(recordings):
     log = recordings / "bounce75.csv"
-    _, _, doc = _truth(log)
+    _, _, doc = read_truth(log)
     assert doc["start_mode"] == doc["final_mode"]
     for out in _track(log, TAUS):
         assert out.mode_changes == [], f"{out.name}: reported a mode change on a bounce"
@@ -119,7 +93,7 @@ def test_bounce_never_a_false_positive(recordings):
 @pytest.mark.parametrize("name", ["crossing90", "crossing45", "crossback"])
 def test_crossing_never_certifies_the_wrong_final_mode(recordings, name):
     log = recordings / f"{name}.csv"
-    _, _, doc = _truth(log)
+    _, _, doc = read_truth(log)
     for out in _track(log, TAUS):
         d = out.to_dict()
         assert d["final_mode"] in (0, doc["final_mode"]), f"{out.name}: certified the wrong final mode"
@@ -127,7 +101,7 @@ def test_crossing_never_certifies_the_wrong_final_mode(recordings, name):
 
 def test_perpendicular_crossing_succeeds_in_the_true_mode(recordings):
     log = recordings / "crossing90.csv"
-    _, _, doc = _truth(log)
+    _, _, doc = read_truth(log)
     assert doc["start_mode"] != doc["final_mode"], "the simulated crossing did not cross"
     (out,) = _track(log, [10])
     d = out.to_dict()
@@ -143,7 +117,7 @@ def test_model_error_far_beyond_the_bound_is_never_a_wrong_success(tmp_path):
     cfg = load_config(CONFIG, overrides={"simulator": {"torque_noise": 1.5}})
     simulate("crossing", cfg, tmp_path, "noisy", seed=21, alpha_deg=90.0, v_sing=0.779)
     log = tmp_path / "noisy.csv"
-    _, _, doc = _truth(log)
+    _, _, doc = read_truth(log)
     (out,) = _track(log, [1])
     d = out.to_dict()
     assert d["verdict"] in ("empty", "diverged") or d["final_mode"] == doc["final_mode"]

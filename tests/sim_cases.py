@@ -1,0 +1,31 @@
+"""The simulated recordings the soundness tests share, and how to read their truth.
+
+Written once per test session (``recordings`` fixture in conftest.py); the
+truth files are read only by the tests, never by the tracker.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+
+CASES = {
+    "crossing90": ("crossing", 90.0, 0.779, 11),
+    "crossing45": ("crossing", 45.0, 0.974, 12),
+    "bounce75": ("bounce", 75.0, 0.58, 13),
+    "inside": ("inside", 90.0, 0.5, 14),
+    "crossback": ("cross-back", 90.0, 0.779, 15),
+}
+"""name -> (kind, alpha_deg, v_sing m/s, seed)"""
+
+
+def read_truth(log: Path):
+    """(truth at the log's samples, truth at 1 kHz, truth.json) of a simulated log."""
+    base = log.with_suffix("")
+    return (
+        pd.read_parquet(f"{base}.truth.parquet"),
+        pd.read_parquet(f"{base}.truth-fine.parquet"),
+        json.loads(Path(f"{base}.truth.json").read_text()),
+    )
