@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import hashlib
 import platform
 import time
 from dataclasses import dataclass, field
@@ -190,8 +189,3 @@ def track_log(
     if out_dir is not None:
         result.files = finish_reports(out_dir, steps_path, summary, robot, outcome.name, plot=plot)
     return result
-
-
-def config_digest(cfg: Config) -> str:
-    """Short identifier of a configuration (for file names)."""
-    return hashlib.sha256(cfg.raw_hash.encode()).hexdigest()[:12]
