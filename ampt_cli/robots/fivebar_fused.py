@@ -119,28 +119,24 @@ F_PROVED, F_EMPTY, F_ITER, F_MODE, F_UNIQUE, F_ALIVE, F_NEAR1, F_INSIDE = range(
 
 # ------------------------------------------------------------------ linear algebra
 @_inline
+def _comb(al, ah, c0, bl, bh, c1, fast):
+    """c0·a + c1·b for point coefficients: one row of a point matrix times an interval column."""
+    pl, ph = mul_point(al, ah, c0, fast)
+    ql, qh = mul_point(bl, bh, c1, fast)
+    return add(pl, ph, ql, qh, fast)
+
+
+@_inline
 def _precondition(a00l, a00h, a01l, a01h, a10l, a10h, a11l, a11h, r0l, r0h, r1l, r1h, fast):
     """C A and C r with C = point inverse of mid(A) (``linalg._precondition``)."""
     c00, c01, c10, c11 = point_inverse2(mid(a00l, a00h), mid(a01l, a01h), mid(a10l, a10h), mid(a11l, a11h))
     # (C A)_ij = C_i0 A_0j + C_i1 A_1j
-    pl, ph = mul_point(a00l, a00h, c00, fast)
-    ql, qh = mul_point(a10l, a10h, c01, fast)
-    b00l, b00h = add(pl, ph, ql, qh, fast)
-    pl, ph = mul_point(a01l, a01h, c00, fast)
-    ql, qh = mul_point(a11l, a11h, c01, fast)
-    b01l, b01h = add(pl, ph, ql, qh, fast)
-    pl, ph = mul_point(a00l, a00h, c10, fast)
-    ql, qh = mul_point(a10l, a10h, c11, fast)
-    b10l, b10h = add(pl, ph, ql, qh, fast)
-    pl, ph = mul_point(a01l, a01h, c10, fast)
-    ql, qh = mul_point(a11l, a11h, c11, fast)
-    b11l, b11h = add(pl, ph, ql, qh, fast)
-    pl, ph = mul_point(r0l, r0h, c00, fast)
-    ql, qh = mul_point(r1l, r1h, c01, fast)
-    s0l, s0h = add(pl, ph, ql, qh, fast)
-    pl, ph = mul_point(r0l, r0h, c10, fast)
-    ql, qh = mul_point(r1l, r1h, c11, fast)
-    s1l, s1h = add(pl, ph, ql, qh, fast)
+    b00l, b00h = _comb(a00l, a00h, c00, a10l, a10h, c01, fast)
+    b01l, b01h = _comb(a01l, a01h, c00, a11l, a11h, c01, fast)
+    b10l, b10h = _comb(a00l, a00h, c10, a10l, a10h, c11, fast)
+    b11l, b11h = _comb(a01l, a01h, c10, a11l, a11h, c11, fast)
+    s0l, s0h = _comb(r0l, r0h, c00, r1l, r1h, c01, fast)
+    s1l, s1h = _comb(r0l, r0h, c10, r1l, r1h, c11, fast)
     return b00l, b00h, b01l, b01h, b10l, b10h, b11l, b11h, s0l, s0h, s1l, s1h
 
 
