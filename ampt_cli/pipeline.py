@@ -164,6 +164,11 @@ def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds:
             },
         }
     )
+    if d.get("verdict") == "diverged" and str(d.get("reason", "")).startswith("both assembly modes remain"):
+        from ampt_cli.tracker.limit import tracker_limit
+
+        # undecidable or missed: a hint, never a verdict
+        d["limit"] = tracker_limit(robot, rec.q, float(rec.period), float(cfg.uncertainty.platform_force[1]))
     return d
 
 

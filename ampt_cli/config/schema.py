@@ -129,6 +129,10 @@ class TrackerSettings:
     absorb: float = 0.1  # a box sticking out of another of its mode by at most this share of its widths merges
     # the parameter sub-paving of each box of a union (param_split is the one-box tracker's)
     union_param_split: dict[str, int] = field(default_factory=dict)
+    # geometry branches of set tracking: parts per parameter; each part of the geometry box is a branch
+    # that its boxes keep for the whole run (the geometry is constant over a run)
+    geometry_branches: dict[str, int] = field(default_factory=dict)
+    geometry_fork: str = "start"  # start | locus: when a box is branched
 
 
 @dataclass(frozen=True)

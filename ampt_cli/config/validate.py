@@ -123,6 +123,7 @@ def _sweep_unknown(r: Reader, tables: Mapping, layout: RobotLayout) -> None:
         ("robot", "dynamics"): layout.dynamics,
         ("tracker", "param_split"): layout.geometry,
         ("tracker", "union_param_split"): layout.geometry,
+        ("tracker", "geometry_branches"): layout.geometry,
     }
     for name, known in sections.items():
         table = tables.get(name)
@@ -273,6 +274,12 @@ def _tracker(r: Reader, tables: Mapping, layout: RobotLayout) -> TrackerSettings
     upath = (*p, "union_param_split")
     ut = r.table(t, upath, required=False) if "union_param_split" in t else {}
     union_param_split = {k: r.integer(v, (*upath, k), minimum=1) for k, v in ut.items()}
+    gpath = (*p, "geometry_branches")
+    gt = r.table(t, gpath, required=False) if "geometry_branches" in t else {}
+    geometry_branches = {k: r.integer(v, (*gpath, k), minimum=1) for k, v in gt.items()}
+    fork_value, fork_path = opt("geometry_fork")
+    if fork_value not in ("start", "locus"):
+        r.fail(fork_path, f"{fork_value!r}", '"start" or "locus"')
     max_boxes = r.integer(*opt("max_boxes"), minimum=1)
     split_width = r.bounded(*opt("split_width"), 0, strict=True)
     split_horizon = r.bounded(*opt("split_horizon"), 0)
@@ -281,6 +288,8 @@ def _tracker(r: Reader, tables: Mapping, layout: RobotLayout) -> TrackerSettings
     absorb = r.bounded(*opt("absorb"), 0)
     return TrackerSettings(
         union_param_split=union_param_split,
+        geometry_branches=geometry_branches,
+        geometry_fork=str(fork_value),
         absorb=float(absorb),
         max_boxes=max_boxes,
         split_width=float(split_width),

@@ -143,16 +143,16 @@ class CompiledRuns:
         self.suniq = np.zeros((nr, cap), np.bool_)
         self.snear = np.zeros((nr, cap), np.bool_)
         self.scells = np.zeros((nr, cap), np.int64)
+        self.sgeo = np.zeros((nr, cap), np.int64)
         self.scount = np.zeros(nr, np.int64)
         self.stop_code = np.zeros(nr, np.int64)
         self.stop_step = np.zeros(nr, np.int64)
-        self.par = np.ascontiguousarray(np.array([robot.params.lo, robot.params.hi], dtype=np.float64))
         self.dyn = robot.dyn_array()
-        parts = np.array([int(options.param_split.get(i, 1)) for i in range(self.par.shape[1])], dtype=np.int64)
-        self.pcells = self.hooks.hook_param_cells(self.par, parts)
+        self.bpar, self.bpcells = branch_tables(self.hooks, robot, options)
+        self.fork = options.geometry_fork == "locus"
         self.pose = np.array(options.pose_split, dtype=np.int64)
-        if self.pose.shape != (n,) or np.any(self.pose < 1) or np.any(parts < 1):
-            raise ValueError(f"pose_split needs {n} positive counts and param_split positive counts")
+        if self.pose.shape != (n,) or np.any(self.pose < 1):
+            raise ValueError(f"pose_split needs {n} positive counts")
         from ampt_cli.tracker.union import weights
         from ampt_cli.tracker.union_run import pose_names, pose_scale
 
@@ -162,9 +162,10 @@ class CompiledRuns:
         q0 = np.stack([np.stack([r.q0.lo, r.q0.hi]) for r in runs])
         x0 = np.stack([np.stack([r.x0.lo, r.x0.hi]) for r in runs])
         v0 = np.stack([np.stack([r.v0.lo, r.v0.hi]) for r in runs])
-        self.kern["initial_boxes"](q0, x0, v0, self.pcells, self.pose, int(options.newton_iterations), self.one_box,
+        self.kern["initial_boxes"](q0, x0, v0, self.bpcells, self.pose, int(options.newton_iterations), self.one_box,
                                    cap, self.wgt, float(rules.absorb), self.sbox, self.smode,
-                                   self.suniq, self.snear, self.scells, self.scount, rounds_to_nearest())
+                                   self.suniq, self.snear, self.scells, self.sgeo, self.scount, self.fork,
+                                   rounds_to_nearest())
         for r in range(nr):
             start_boxes(outcomes[r], self.smode[r, : self.scount[r]], status, r)
         self.status = np.ascontiguousarray(status, dtype=np.int64)
@@ -206,12 +207,12 @@ class CompiledRuns:
         irec[...] = 0
         before = self.status.copy()
         args = (
-            dom, self.n_steps, k0, self.par, self.dyn, self.pcells, self.eps_w,
+            dom, self.n_steps, k0, self.bpar, self.dyn, self.bpcells, self.eps_w,
             int(o.kmax), REFINE, float(o.delta), float(o.epsilon), self.pose, int(o.newton_iterations),
             self.one_box, self.cap, self.wgt, self.pscale, float(rules.split_width), int(rules.split_passes),
             int(rules.retry_depth), float(rules.absorb), float(o.diverged_width),
-            self.sbox, self.smode, self.suniq, self.snear, self.scells, self.scount, self.status, self.stop_code,
-            self.stop_step, hrec, irec, rrec, brec, bmode, self.want,
+            self.sbox, self.smode, self.suniq, self.snear, self.scells, self.sgeo, self.scount, self.status,
+            self.stop_code, self.stop_step, hrec, irec, rrec, brec, bmode, self.want, self.fork,
         )
         fast = rounds_to_nearest()  # the precondition of the cheap rounding, checked right before the call
         if self.parallel:
@@ -235,7 +236,7 @@ class CompiledRuns:
             self._stale.add(r)
         _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, self.want, self.status, self.stop_code,
                   self.outcomes, self.options, self.need_rows, self.on_steps, self.one_box, self.names,
-                  {int(m) for m in self.smode[r, :c]}, self.pscale)
+                  {int(m) for m in self.smode[r, :c]}, self.pscale, self._verdict_width(r))
         if self.status[r] != 0:
             self.update_branches()
 
@@ -271,8 +272,21 @@ class CompiledRuns:
                 continue  # no step: RunOutcome.finish says so
             step, t, mode, wx = self.last_record[r]
             self.status[r] = 1
-            _last_step(out, step, t, mode, wx, self.options, self.one_box,
+            vw = self._verdict_width(r)
+            _last_step(out, step, t, mode, wx if vw is None else vw, self.options, self.one_box,
                        {int(m) for m in self.smode[r, : self.scount[r]]})
+
+    def _verdict_width(self, r: int) -> float | None:
+        """``union.verdict_width`` of run ``r``'s boxes now; None when every box is in branch 0 (the hull)."""
+        c = int(self.scount[r])
+        geo = self.sgeo[r, :c]
+        if c == 0 or np.all(geo == 0):
+            return None
+        from ampt_cli.tracker.union import verdict_width
+
+        n = self.n
+        x = Interval._unsafe(self.sbox[r, :c, 0, :n].copy(), self.sbox[r, :c, 1, :n].copy())
+        return verdict_width(x, geo, self.pscale)
 
 
 def track_compiled(robot, runs, options, steps, outcomes, on_steps, progress, need_rows, keep_boxes, status):
@@ -299,8 +313,11 @@ def _widths(h: np.ndarray, scale: np.ndarray) -> np.ndarray:
 
 
 def _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, want, status, stop_code, outcomes, options,
-              need_rows, on_steps, one_box, names, final_modes, scale):
-    """The outcome and rows of run ``r`` for the chunk's steps ``0 .. last`` (``final_modes``: of its boxes now)."""
+              need_rows, on_steps, one_box, names, final_modes, scale, final_width=None):
+    """The outcome and rows of run ``r`` for the chunk's steps ``0 .. last`` (``final_modes``: of its boxes now).
+
+    ``final_width``: the width the success width is held to at the last step
+    (``union.verdict_width``), None for the hull of the last record."""
     out = outcomes[r]
     dw = options.diverged_width
     stopped = status[r] != 0
@@ -346,8 +363,8 @@ def _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, want, status, s
     elif code == K.STOP_WIDE:
         out.stop("diverged", step, t, f"pose box wider than {dw} m")
     elif code == K.STOP_LAST:
-        _last_step(out, step, t, int(rec[last, K.R_MODE]), float(_widths(hrec[r, last, 0], scale)), options, one_box,
-                   final_modes)
+        wx = float(_widths(hrec[r, last, 0], scale)) if final_width is None else final_width
+        _last_step(out, step, t, int(rec[last, K.R_MODE]), wx, options, one_box, final_modes)
 
 
 def _row_keys(names: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
@@ -464,6 +481,29 @@ def last_step_reason(run_mode: int, modes: set) -> str:
     return "final pose box wider than the success width"
 
 
+def branch_tables(hooks, robot, options) -> tuple[np.ndarray, np.ndarray]:
+    """The geometry branches of a run, as the kernel takes them (``union.geometry_branches``).
+
+    Returns ``bpar (G + 1, 2, P)``: row 0 the whole parameter box, rows
+    1..G its cells cut by ``options.geometry_branches`` (none: G = 0); and
+    ``bpcells (G + 1, 2, Cp, P)``: each branch's box cut by
+    ``options.param_split`` (the cells of a box's contraction).
+    """
+    par = np.ascontiguousarray(np.array([robot.params.lo, robot.params.hi], dtype=np.float64))
+    p = par.shape[1]
+    gparts = np.array([int(options.geometry_branches.get(i, 1)) for i in range(p)], dtype=np.int64)
+    parts = np.array([int(options.param_split.get(i, 1)) for i in range(p)], dtype=np.int64)
+    if np.any(parts < 1) or np.any(gparts < 1):
+        raise ValueError("param_split and geometry_branches need positive counts")
+    branches = [par]
+    if np.any(gparts > 1):
+        cells = hooks.hook_param_cells(par, gparts)  # (2, G, P)
+        branches += [np.ascontiguousarray(cells[:, g, :]) for g in range(cells.shape[1])]
+    bpar = np.ascontiguousarray(np.stack(branches))
+    bpcells = np.ascontiguousarray(np.stack([hooks.hook_param_cells(b, parts) for b in branches]))
+    return bpar, bpcells
+
+
 def warm_up(robot, options, parallel: bool = False) -> None:
     """Load (or compile) the robot's kernels with the argument types :func:`track_compiled` uses.
 
@@ -477,30 +517,30 @@ def warm_up(robot, options, parallel: bool = False) -> None:
     n = robot.n_pose
     nx = 2 * n
     cap = max(1, options.rules.max_boxes) if options.rules.union else 1
-    par = np.ascontiguousarray(np.array([robot.params.lo, robot.params.hi], dtype=np.float64))
-    parts = np.array([int(options.param_split.get(i, 1)) for i in range(par.shape[1])], dtype=np.int64)
-    pcells = hooks.hook_param_cells(par, parts)
+    bpar, bpcells = branch_tables(hooks, robot, options)
+    fork = options.geometry_fork == "locus"
     pose = np.array(options.pose_split, dtype=np.int64)
     m = robot.n_joint
     ndom = 1 + 6 * m
     state = (np.zeros((1, cap, 2, nx)), np.zeros((1, cap), np.int8), np.zeros((1, cap), np.bool_),
-             np.zeros((1, cap), np.bool_), np.zeros((1, cap), np.int64), np.zeros(1, np.int64))
+             np.zeros((1, cap), np.bool_), np.zeros((1, cap), np.int64), np.zeros((1, cap), np.int64),
+             np.zeros(1, np.int64))
     q0 = np.zeros((1, 2, m))
     x0 = np.zeros((1, 2, n))
     fast = rounds_to_nearest()
     from ampt_cli.tracker.union import weights
 
     wgt = weights(n, float(options.rules.split_horizon))
-    kern["initial_boxes"](q0, x0, x0.copy(), pcells, pose, int(options.newton_iterations), not options.rules.union, cap,
-                          wgt, float(options.rules.absorb), *state, fast)
+    kern["initial_boxes"](q0, x0, x0.copy(), bpcells, pose, int(options.newton_iterations), not options.rules.union,
+                          cap, wgt, float(options.rules.absorb), *state, fork, fast)
     args = (
-        np.zeros((1, 1, 2, ndom)), np.zeros(1, np.int64), 0, par, robot.dyn_array(), pcells, np.zeros((1, n)),
+        np.zeros((1, 1, 2, ndom)), np.zeros(1, np.int64), 0, bpar, robot.dyn_array(), bpcells, np.zeros((1, n)),
         int(options.kmax), REFINE, float(options.delta), float(options.epsilon), pose, int(options.newton_iterations),
         not options.rules.union, cap, wgt, np.ones(n), float(options.rules.split_width),
         int(options.rules.split_passes), int(options.rules.retry_depth), float(options.rules.absorb),
         float(options.diverged_width), *state, np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64),
         np.empty((1, 1, K.NHULL, 2, n)), np.zeros((1, 1, K.NREC), np.int64), np.zeros((1, 1, 3, 3), np.int64),
-        np.empty((1, 1, 1, 2, nx)), np.zeros((1, 1, 1), np.int8), False,
+        np.empty((1, 1, 1, 2, nx)), np.zeros((1, 1, 1), np.int8), False, fork,
     )
     kern["track_chunk_serial"](*args, fast)
     if parallel:

@@ -70,6 +70,10 @@ class TrackOptions:
     vmax: float = 1.5  # m/s, componentwise pose-velocity bound of "vmax"
     amax: float = 60.0  # m/s², componentwise pose-acceleration bound of "amax"
     rules: UnionRules = UnionRules()  # set tracking (max_boxes = 1: the one-box tracker)
+    # geometry branches (set tracking): parameter index -> parts of the geometry box, each part one
+    # branch whose boxes keep it for the whole run; empty: none (union.py, "Geometry branches")
+    geometry_branches: dict[int, int] = field(default_factory=dict)
+    geometry_fork: str = "start"  # "start": every box branched at sample 0; "locus": when it first holds det A = 0
 
     @classmethod
     def from_settings(cls, s, param_names) -> "TrackOptions":
@@ -93,6 +97,8 @@ class TrackOptions:
             # the union is itself a paving: its boxes are contracted with their own parameter split
             param_split={index[k]: v for k, v in (s.union_param_split if rules.union else s.param_split).items()},
             newton_iterations=s.newton_iterations,
+            geometry_branches={index[k]: v for k, v in s.geometry_branches.items()} if rules.union else {},
+            geometry_fork=s.geometry_fork,
         )
 
 
@@ -361,11 +367,23 @@ def initial_boxes(robot: RobotModel, runs: list[RunSpec], options: TrackOptions,
     q0 = Interval._unsafe(np.stack([r.q0.lo for r in runs]), np.stack([r.q0.hi for r in runs]))
     no_qd = Interval._unsafe(np.full(q0.shape, -np.inf), np.full(q0.shape, np.inf))
     args = (robot, x, v, q0, no_qd, robot.params, options.pose_split, options.param_split, options.newton_iterations)
-    if options.rules.union:
-        groups = contract_groups(*args)
+    from ampt_cli.tracker.union import geometry_branches
+
+    branches = geometry_branches(robot.params, options.geometry_branches)
+    owners = np.arange(len(runs))
+    if options.rules.union and len(branches) > 1 and options.geometry_fork == "start":
+        # every box in its geometry branch from the start: per run, branch 1's groups, then branch 2's, ...
+        per = []
+        for g in range(1, len(branches)):
+            b, _ = _boxes_from_groups(contract_groups(*args[:5], branches[g], *args[6:]), owners, keep_v=v,
+                                      geo=np.full(len(runs), g))
+            per.append(b)
+        boxes = Boxes.concat([b.take(np.flatnonzero(b.owner == r)) for r in owners for b in per], robot.n_pose)
+    elif options.rules.union:
+        boxes, counts = _boxes_from_groups(contract_groups(*args), owners, keep_v=v)
     else:  # the one-box tracker: the hull of every cell, as the one group
         groups = [contract_cells(*args)]
-    boxes, counts = _boxes_from_groups(groups, np.arange(len(runs)), keep_v=v)
+        boxes, counts = _boxes_from_groups(groups, owners, keep_v=v)
     if not options.rules.union:
         boxes.mode = groups[0].mode[boxes.owner].astype(np.int8)
     else:

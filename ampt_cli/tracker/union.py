@@ -37,6 +37,21 @@ survives its contraction (``loop closure``).  Every refutation is a
 consequence of the models and the bounds: a refuted box held no state
 consistent with them.
 
+**Geometry branches** (``[tracker.geometry_branches]``, none by default).
+The geometry ξ is constant over a run, but a box contracted with the whole
+geometry box re-chooses ξ at every step: near the locus its pose then spans
+every stand-off the geometry box allows, and the "no crossing" alternative
+survives on poses that belong to no single ξ.  With branches, the geometry
+box is cut into cells, each box carries one cell (its *branch*, ``geo``:
+0 = the whole box, 1..G the cells) and is predicted and contracted with that
+cell only, for the rest of the run.  A box is branched at sample 0
+(``geometry_fork = "start"``) or when it first holds det A = 0 (``"locus"``:
+each undecided box of branch 0 becomes G copies, each contracted in its
+cell).  Boxes of two branches are merged only to respect the cap, pairs of one
+branch first, and their hull falls back to branch 0.  Sound: the cells cover
+the geometry box, so the branch holding the true ξ holds the true state, and
+a box never moves from one cell to another (only to the whole box).
+
 ``max_boxes = 1`` is the one-box tracker of the first round, unchanged:
 no grouping, split, merge or retry, a predicted box outside the workspace
 ends the run ``diverged``.
@@ -61,7 +76,46 @@ __all__ = [
     "absorb",
     "weights",
     "scaled_width",
+    "geometry_branches",
+    "verdict_width",
 ]
+
+
+def verdict_width(x: Interval, geo: np.ndarray, scale=None) -> float:
+    """The pose width the success width is held to: the largest hull over the boxes of one geometry branch.
+
+    The hull of boxes of two geometry cells also spans what the geometry
+    itself leaves open (the same joints put the platform elsewhere for each
+    ξ), which no tracker can shrink; within one branch it is the tracking's
+    own uncertainty.  Without branches (every box in branch 0) it is the
+    hull of the union, as before.
+    """
+    from ampt_cli.interval import width
+
+    s = np.ones(x.shape[-1]) if scale is None else np.asarray(scale, dtype=np.float64)
+    out = 0.0
+    for g in np.unique(geo):
+        sel = geo == g
+        lo, hi = x.lo[sel].min(axis=0), x.hi[sel].max(axis=0)
+        out = max(out, float(np.max(width(Interval._unsafe(lo, hi)) * s)))
+    return out
+
+
+def geometry_branches(params: Interval, parts: dict[int, int]) -> list[Interval]:
+    """The branches' geometry boxes: ``[params, cell 1, ..., cell G]`` (``compiled.branch_tables``).
+
+    The cells cut ``params (p,)`` by ``parts`` (index -> count; the last
+    parameter varies fastest, as ``contraction.cut_cells``); no part above 1:
+    only the whole box.
+    """
+    from ampt_cli.tracker.contraction import cut_cells
+
+    splits = tuple(int(parts.get(i, 1)) for i in range(params.shape[-1]))
+    out = [params]
+    if any(s > 1 for s in splits):
+        cells = cut_cells(params[None, :], splits)[0]
+        out += [Interval._unsafe(cells.lo[c].copy(), cells.hi[c].copy()) for c in range(cells.shape[0])]
+    return out
 
 CAUSES = ("dynamics", "workspace", "loop closure")
 """Why a box was refuted, in the order of the refutation counters."""
@@ -94,6 +148,11 @@ class Boxes:
     unique: np.ndarray  # (N,) bool
     near_type1: np.ndarray  # (N,) bool
     cells: np.ndarray  # (N,) int64 surviving cells behind the box
+    geo: np.ndarray | None = None  # (N,) int64 geometry branch (0: the whole geometry box)
+
+    def __post_init__(self) -> None:
+        if self.geo is None:
+            self.geo = np.zeros(len(self.owner), np.int64)
 
     def __len__(self) -> int:
         return len(self.owner)
@@ -108,6 +167,7 @@ class Boxes:
             self.unique[idx],
             self.near_type1[idx],
             self.cells[idx],
+            self.geo[idx],
         )
 
     @staticmethod
@@ -126,6 +186,7 @@ class Boxes:
             np.concatenate([p.unique for p in parts]),
             np.concatenate([p.near_type1 for p in parts]),
             np.concatenate([p.cells for p in parts]),
+            np.concatenate([p.geo for p in parts]),
         )
 
 
@@ -191,10 +252,11 @@ def split_order(boxes: Boxes, rows: np.ndarray, rules: UnionRules, room: int, sc
     return cand[:room]
 
 
-def _pair_cost(a: int, b: int, lo: np.ndarray, hi: np.ndarray, mode: np.ndarray):
-    opposite = int(mode[a] * mode[b] < 0)
+def _pair_cost(a: int, b: int, lo: np.ndarray, hi: np.ndarray, mode: np.ndarray, geo: np.ndarray):
+    """Opposite certified modes last, then two geometry branches, then the normalised hull width."""
+    rank = 2 * int(mode[a] * mode[b] < 0) + int(geo[a] != geo[b])
     width = float(np.max(np.maximum(hi[a], hi[b]) - np.minimum(lo[a], lo[b])))
-    return (opposite, width)
+    return (rank, width)
 
 
 def _merge_into(boxes: Boxes, a: int, b: int, lo: np.ndarray, hi: np.ndarray) -> None:
@@ -209,6 +271,7 @@ def _merge_into(boxes: Boxes, a: int, b: int, lo: np.ndarray, hi: np.ndarray) ->
     boxes.unique[a] = boxes.unique[a] and boxes.unique[b]
     boxes.near_type1[a] = boxes.near_type1[a] or boxes.near_type1[b]
     boxes.cells[a] = boxes.cells[a] + boxes.cells[b]
+    boxes.geo[a] = boxes.geo[a] if boxes.geo[a] == boxes.geo[b] else 0  # the whole geometry box
 
 
 def _scaled(boxes: Boxes, h: float, scale=None) -> tuple[np.ndarray, np.ndarray]:
@@ -234,7 +297,8 @@ def absorb(boxes: Boxes, rows: list[int], rules: UnionRules, scale=None) -> list
         j = i + 1
         while j < len(rows):
             a, b = rows[i], rows[j]
-            if boxes.mode[a] == boxes.mode[b] and (_nearly_in(b, a, lo, hi, rules.absorb) or _nearly_in(a, b, lo, hi, rules.absorb)):
+            same = boxes.mode[a] == boxes.mode[b] and boxes.geo[a] == boxes.geo[b]
+            if same and (_nearly_in(b, a, lo, hi, rules.absorb) or _nearly_in(a, b, lo, hi, rules.absorb)):
                 _merge_into(boxes, a, b, lo, hi)
                 del rows[j]
                 j = i + 1  # a grew: look again at the ones it passed
@@ -255,8 +319,8 @@ def merge_to_cap(boxes: Boxes, rows: list[int], rules: UnionRules, scale=None) -
 
     Each merge replaces the pair (i, j), i < j in the list, of lowest cost by
     their hull at i's place and removes j.  Cost: boxes of opposite certified
-    modes last, then the normalised width of the hull; ties go to the first
-    pair in list order.  Modifies ``boxes`` in place; returns the rows kept.
+    modes last, then boxes of two geometry branches, then the normalised
+    width of the hull; ties go to the first pair in list order.  Modifies ``boxes`` in place; returns the rows kept.
     """
     rows = list(rows)
     if len(rows) <= rules.max_boxes:
@@ -266,7 +330,7 @@ def merge_to_cap(boxes: Boxes, rows: list[int], rules: UnionRules, scale=None) -
         best = None
         for i in range(len(rows)):
             for j in range(i + 1, len(rows)):
-                c = _pair_cost(rows[i], rows[j], lo, hi, boxes.mode)
+                c = _pair_cost(rows[i], rows[j], lo, hi, boxes.mode, boxes.geo)
                 if best is None or c < best[0]:
                     best = (c, i, j)
         _, i, j = best

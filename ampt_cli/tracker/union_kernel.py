@@ -113,7 +113,7 @@ def _nearly_in(b, a, wgt, rho):
     return True
 
 
-def _merge_into(box, mode, uniq, near, cells, a, b, n):
+def _merge_into(box, mode, uniq, near, cells, geo, a, b, n):
     for c in range(2 * n):
         box[a, 0, c] = min(box[a, 0, c], box[b, 0, c])
         box[a, 1, c] = max(box[a, 1, c], box[b, 1, c])
@@ -121,9 +121,10 @@ def _merge_into(box, mode, uniq, near, cells, a, b, n):
     uniq[a] = uniq[a] and uniq[b]
     near[a] = near[a] or near[b]
     cells[a] = cells[a] + cells[b]
+    geo[a] = geo[a] if geo[a] == geo[b] else 0  # two geometry branches: the whole box (sound, coarser)
 
 
-def _remove(box, mode, uniq, near, cells, j, count):
+def _remove(box, mode, uniq, near, cells, geo, j, count):
     """Remove row j of the first ``count`` rows, keeping the order."""
     for i in range(j, count - 1):
         box[i, :, :] = box[i + 1, :, :]
@@ -131,20 +132,21 @@ def _remove(box, mode, uniq, near, cells, j, count):
         uniq[i] = uniq[i + 1]
         near[i] = near[i + 1]
         cells[i] = cells[i + 1]
+        geo[i] = geo[i + 1]
     return count - 1
 
 
-def _absorb(box, mode, uniq, near, cells, count, n, wgt, rho):
-    """``union.absorb`` on the first ``count`` boxes; returns the new count."""
+def _absorb(box, mode, uniq, near, cells, geo, count, n, wgt, rho):
+    """``union.absorb`` on the first ``count`` boxes (of one geometry branch each); returns the new count."""
     i = 0
     while i < count:
         j = i + 1
         while j < count:
-            if mode[i] == mode[j] and (
+            if mode[i] == mode[j] and geo[i] == geo[j] and (
                 _nearly_in(box[j], box[i], wgt, rho) or _nearly_in(box[i], box[j], wgt, rho)
             ):
-                _merge_into(box, mode, uniq, near, cells, i, j, n)
-                count = _remove(box, mode, uniq, near, cells, j, count)
+                _merge_into(box, mode, uniq, near, cells, geo, i, j, n)
+                count = _remove(box, mode, uniq, near, cells, geo, j, count)
                 j = i + 1
             else:
                 j += 1
@@ -152,16 +154,21 @@ def _absorb(box, mode, uniq, near, cells, count, n, wgt, rho):
     return count
 
 
-def _merge_to_cap(box, mode, uniq, near, cells, count, cap, n, wgt):
-    """``union.merge_to_cap``: merge the cheapest pair until ``count <= cap``."""
+def _merge_to_cap(box, mode, uniq, near, cells, geo, count, cap, n, wgt):
+    """``union.merge_to_cap``: merge the cheapest pair until ``count <= cap``.
+
+    Cheapest: pairs of opposite certified modes last, then pairs of two
+    geometry branches (their hull falls back to the whole geometry box), then
+    the smallest normalised hull.
+    """
     while count > cap:
-        best_opp = 2
+        best_opp = 4
         best_w = np.inf
         bi = 0
         bj = 1
         for i in range(count):
             for j in range(i + 1, count):
-                opp = 1 if mode[i] * mode[j] < 0 else 0
+                opp = (2 if mode[i] * mode[j] < 0 else 0) + (1 if geo[i] != geo[j] else 0)
                 w = -np.inf
                 for c in range(2 * n):
                     lo = min(_scaled(box[i], c, wgt, False), _scaled(box[j], c, wgt, False))
@@ -169,14 +176,15 @@ def _merge_to_cap(box, mode, uniq, near, cells, count, cap, n, wgt):
                     w = max(w, hi - lo)
                 if opp < best_opp or (opp == best_opp and w < best_w):
                     best_opp, best_w, bi, bj = opp, w, i, j
-        _merge_into(box, mode, uniq, near, cells, bi, bj, n)
-        count = _remove(box, mode, uniq, near, cells, bj, count)
+        _merge_into(box, mode, uniq, near, cells, geo, bi, bj, n)
+        count = _remove(box, mode, uniq, near, cells, geo, bj, count)
     return count
 
 
 def _contract_into(inp, pcells, pc, src, n, pose_split, newton_iterations, fast, grp, gfl, xp, vp,
-                   dbox, dmode, duniq, dnear, dcells, dcount):
-    """Contract box ``src (2, 2n)``; append its non-empty groups to the d* list; returns the new count."""
+                   dbox, dmode, duniq, dnear, dcells, dgeo, dcount, geo):
+    """Contract box ``src (2, 2n)`` of geometry branch ``geo`` (``pcells``: its parameter cells);
+    append its non-empty groups to the d* list; returns the new count."""
     for c in range(n):
         xp[0, c] = src[0, c]
         xp[1, c] = src[1, c]
@@ -192,17 +200,62 @@ def _contract_into(inp, pcells, pc, src, n, pose_split, newton_iterations, fast,
             duniq[dcount] = gfl[g, 1] != 0
             dnear[dcount] = gfl[g, 2] != 0
             dcells[dcount] = gfl[g, 0]
+            dgeo[dcount] = geo
             dcount += 1
     return dcount
 
 
+def _fork(inp, bpcells, pc, n, pose_split, newton_iterations, fast, grp, gfl, xp, vp, cap, ngeo,
+          nbox, nmode, nuniq, nnear, ncells, ngeos, ncount, kbox, kmode, kuniq, knear, kcells, kgeo, rrec, r, kk):
+    """Fork every undecided box of the whole geometry box (branch 0) into the ``ngeo`` geometry branches.
+
+    Each copy is contracted again with its branch's parameter cells and
+    keeps that branch from then on (``union.fork_geometry``).  The branches
+    cover the geometry box, so the copies cover every state of the box.  A
+    box is forked only while the run has room for ``ngeo - 1`` more boxes
+    (the cap is restored by the merge that follows).  Returns the new count.
+    """
+    x_lo = np.empty((2, 2 * n))
+    kc = 0
+    for i in range(ncount):
+        left = ncount - i - 1  # boxes still to copy after this one
+        if ngeos[i] != 0 or nmode[i] != 0 or kc + left + ngeo > cap:
+            kbox[kc, :, :] = nbox[i, :, :]
+            kmode[kc] = nmode[i]
+            kuniq[kc] = nuniq[i]
+            knear[kc] = nnear[i]
+            kcells[kc] = ncells[i]
+            kgeo[kc] = ngeos[i]
+            kc += 1
+            continue
+        x_lo[:, :] = nbox[i, :, :]
+        before = kc
+        for g in range(1, ngeo + 1):
+            kc = _contract_into(inp, bpcells[g], pc, x_lo, n, pose_split, newton_iterations, fast, grp, gfl,
+                                xp, vp, kbox, kmode, kuniq, knear, kcells, kgeo, kc, g)
+        if kc == before:
+            rrec[r, kk, CAUSE_LCE, _mode_index(nmode[i])] += 1
+    for i in range(kc):
+        nbox[i, :, :] = kbox[i, :, :]
+        nmode[i] = kmode[i]
+        nuniq[i] = kuniq[i]
+        nnear[i] = knear[i]
+        ncells[i] = kcells[i]
+        ngeos[i] = kgeo[i]
+    return kc
+
+
 def _run(
-    r, dom, n_steps, k0, par, dyn, pcells, eps_w,
+    r, dom, n_steps, k0, bpar, dyn, bpcells, eps_w,
     kmax, refine, delta, epsilon, pose_split, newton_iterations,
     one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
-    sbox, smode, suniq, snear, scells, scount, status, stop_code, stop_step,
-    hrec, irec, rrec, brec, bmode, want_boxes, fast,
+    sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
+    hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast,
 ):
+    """One run's steps.  ``bpar (G + 1, 2, P)``: the geometry box of each branch, row 0 the whole box,
+    rows 1..G its cells; ``bpcells (G + 1, 2, Cp, P)``: each branch's parameter cells; ``sgeo``: the
+    branch of each box.  ``fork_undecided``: an undecided box of the whole box is forked into the G
+    branches (G = 0: no branches, the tracker of before, float for float)."""
     n = robot_NPOSE
     nx = 2 * n
     K = dom.shape[1]
@@ -212,7 +265,8 @@ def _run(
     pre = np.empty((1, 2, robot_NPRE))
     st = np.empty((1, robot_NST))
     fl = np.zeros((1, 4), np.int64)
-    cp = pcells.shape[1]
+    cp = bpcells.shape[2]
+    ngeo = bpar.shape[0] - 1
     pc = np.empty((1, cp, 2, robot_NPC))
     ew = np.empty(eps_w.shape[1])  # the run's platform-side bounds, one per pose coordinate
     for j in range(eps_w.shape[1]):
@@ -227,25 +281,29 @@ def _run(
     # rows of the step (boxes, then retried halves)
     rbox = np.empty((maxw, 2, nx))
     rmode = np.zeros(maxw, np.int8)
+    rgeo = np.zeros(maxw, np.int64)
     rdepth = np.zeros(maxw, np.int64)
     rout = np.empty((maxw, 4, 2, n))
     rflg = np.zeros((maxw, 4), np.int64)
     tbox = np.empty((maxw, 2, nx))
     tmode = np.zeros(maxw, np.int8)
+    tgeo = np.zeros(maxw, np.int64)
     tdepth = np.zeros(maxw, np.int64)
     tout = np.empty((maxw, 4, 2, n))
     tflg = np.zeros((maxw, 4), np.int64)
-    nmax = 3 * maxw + 6 * cap + 3
+    nmax = 3 * maxw + 6 * cap + 3 + 3 * ngeo
     nbox = np.empty((nmax, 2, nx))
     nmode = np.zeros(nmax, np.int8)
     nuniq = np.zeros(nmax, np.bool_)
     nnear = np.zeros(nmax, np.bool_)
     ncells = np.zeros(nmax, np.int64)
+    ngeos = np.zeros(nmax, np.int64)
     kbox = np.empty((nmax, 2, nx))
     kmode = np.zeros(nmax, np.int8)
     kuniq = np.zeros(nmax, np.bool_)
     knear = np.zeros(nmax, np.bool_)
     kcells = np.zeros(nmax, np.int64)
+    kgeo = np.zeros(nmax, np.int64)
     half_a = np.empty((2, nx))
     half_b = np.empty((2, nx))
     wlist = np.empty(nmax)
@@ -258,17 +316,18 @@ def _run(
         for j in range(ndom):
             inp[0, 0, nx + j] = dom[r, kk, 0, j]
             inp[1, 0, nx + j] = dom[r, kk, 1, j]
-        robot_prepare(inp, pcells, pc, fast)
+        robot_prepare(inp, bpcells[0], pc, fast)
         # -- 1. predict every box
         nrow = scount[r]
         for i in range(nrow):
             rbox[i, :, :] = sbox[r, i, :, :]
             rmode[i] = smode[r, i]
+            rgeo[i] = sgeo[r, i]
             rdepth[i] = 0
             for j in range(nx):
                 inp[0, 0, j] = rbox[i, 0, j]
                 inp[1, 0, j] = rbox[i, 1, j]
-            robot_flow(inp, par, dyn, ew, pre, st, fl, kmax, refine, delta, epsilon, fast, rout[i], rflg[i])
+            robot_flow(inp, bpar[rgeo[i]], dyn, ew, pre, st, fl, kmax, refine, delta, epsilon, fast, rout[i], rflg[i])
         if not one_box:
             for _ in range(retry_depth):
                 need = False
@@ -285,16 +344,18 @@ def _run(
                             src = half_a if h == 0 else half_b
                             tbox[t, :, :] = src[:, :]
                             tmode[t] = rmode[i]
+                            tgeo[t] = rgeo[i]
                             tdepth[t] = rdepth[i] + 1
                             for j in range(nx):
                                 inp[0, 0, j] = src[0, j]
                                 inp[1, 0, j] = src[1, j]
-                            robot_flow(inp, par, dyn, ew, pre, st, fl, kmax, refine, delta, epsilon, fast,
+                            robot_flow(inp, bpar[rgeo[i]], dyn, ew, pre, st, fl, kmax, refine, delta, epsilon, fast,
                                        tout[t], tflg[t])
                             t += 1
                     else:
                         tbox[t, :, :] = rbox[i, :, :]
                         tmode[t] = rmode[i]
+                        tgeo[t] = rgeo[i]
                         tdepth[t] = rdepth[i]
                         tout[t, :, :, :] = rout[i, :, :, :]
                         tflg[t, :] = rflg[i, :]
@@ -303,6 +364,7 @@ def _run(
                 for i in range(nrow):
                     rbox[i, :, :] = tbox[i, :, :]
                     rmode[i] = tmode[i]
+                    rgeo[i] = tgeo[i]
                     rdepth[i] = tdepth[i]
                     rout[i, :, :, :] = tout[i, :, :, :]
                     rflg[i, :] = tflg[i, :]
@@ -338,8 +400,8 @@ def _run(
                 half_a[1, c] = xp[1, c]
                 half_a[0, n + c] = vp[0, c]
                 half_a[1, n + c] = vp[1, c]
-            ncount = _contract_into(inp, pcells, pc, half_a, n, pose_split, newton_iterations, fast, grp, gfl, xp,
-                                    vp, nbox, nmode, nuniq, nnear, ncells, ncount)
+            ncount = _contract_into(inp, bpcells[rgeo[i]], pc, half_a, n, pose_split, newton_iterations, fast, grp,
+                                    gfl, xp, vp, nbox, nmode, nuniq, nnear, ncells, ngeos, ncount, rgeo[i])
             if ncount == before:
                 rrec[r, kk, CAUSE_LCE, _mode_index(rmode[i])] += 1
             elif one_box and ncount - before > 1:
@@ -354,7 +416,11 @@ def _run(
                     ncells[before] += ncells[g]
                 nmode[before] = 0
                 ncount = before + 1
-        # -- 3. split passes, absorb, merge to the cap
+        # -- 3. geometry forks, split passes, absorb, merge to the cap
+        if not one_box and ngeo > 0 and fork_undecided:
+            ncount = _fork(inp, bpcells, pc, n, pose_split, newton_iterations, fast, grp, gfl, xp, vp, cap, ngeo,
+                           nbox, nmode, nuniq, nnear, ncells, ngeos, ncount,
+                           kbox, kmode, kuniq, knear, kcells, kgeo, rrec, r, kk)
         if not one_box:
             for _ in range(split_passes):
                 room = cap - ncount
@@ -391,14 +457,16 @@ def _run(
                         kuniq[kc] = nuniq[i]
                         knear[kc] = nnear[i]
                         kcells[kc] = ncells[i]
+                        kgeo[kc] = ngeos[i]
                         kc += 1
                         continue
                     _bisect(nbox[i], half_a, half_b, wgt)
                     before = kc
-                    kc = _contract_into(inp, pcells, pc, half_a, n, pose_split, newton_iterations, fast, grp, gfl,
-                                        xp, vp, kbox, kmode, kuniq, knear, kcells, kc)
-                    kc = _contract_into(inp, pcells, pc, half_b, n, pose_split, newton_iterations, fast, grp, gfl,
-                                        xp, vp, kbox, kmode, kuniq, knear, kcells, kc)
+                    gi = ngeos[i]
+                    kc = _contract_into(inp, bpcells[gi], pc, half_a, n, pose_split, newton_iterations, fast, grp,
+                                        gfl, xp, vp, kbox, kmode, kuniq, knear, kcells, kgeo, kc, gi)
+                    kc = _contract_into(inp, bpcells[gi], pc, half_b, n, pose_split, newton_iterations, fast, grp,
+                                        gfl, xp, vp, kbox, kmode, kuniq, knear, kcells, kgeo, kc, gi)
                     if kc == before:
                         rrec[r, kk, CAUSE_LCE, _mode_index(nmode[i])] += 1
                 for i in range(kc):
@@ -407,9 +475,10 @@ def _run(
                     nuniq[i] = kuniq[i]
                     nnear[i] = knear[i]
                     ncells[i] = kcells[i]
+                    ngeos[i] = kgeo[i]
                 ncount = kc
-            ncount = _absorb(nbox, nmode, nuniq, nnear, ncells, ncount, n, wgt, rho)
-            ncount = _merge_to_cap(nbox, nmode, nuniq, nnear, ncells, ncount, cap, n, wgt)
+            ncount = _absorb(nbox, nmode, nuniq, nnear, ncells, ngeos, ncount, n, wgt, rho)
+            ncount = _merge_to_cap(nbox, nmode, nuniq, nnear, ncells, ngeos, ncount, cap, n, wgt)
         # -- 4. the record, and the stop
         nref = 0
         for a in range(3):
@@ -492,6 +561,7 @@ def _run(
             suniq[r, i] = nuniq[i]
             snear[r, i] = nnear[i]
             scells[r, i] = ncells[i]
+            sgeo[r, i] = ngeos[i]
         scount[r] = ncount
         if one_box and rflg[0, 3] == 0:
             status[r] = 2
@@ -511,65 +581,75 @@ def _run(
 
 
 def track_chunk_serial(
-    dom, n_steps, k0, par, dyn, pcells, eps_w,
+    dom, n_steps, k0, bpar, dyn, bpcells, eps_w,
     kmax, refine, delta, epsilon, pose_split, newton_iterations,
     one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
-    sbox, smode, suniq, snear, scells, scount, status, stop_code, stop_step,
-    hrec, irec, rrec, brec, bmode, want_boxes, fast,
+    sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
+    hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast,
 ):
     for r in range(dom.shape[0]):
         _run(
-            r, dom, n_steps, k0, par, dyn, pcells, eps_w,
+            r, dom, n_steps, k0, bpar, dyn, bpcells, eps_w,
             kmax, refine, delta, epsilon, pose_split, newton_iterations,
             one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
-            sbox, smode, suniq, snear, scells, scount, status, stop_code, stop_step,
-            hrec, irec, rrec, brec, bmode, want_boxes, fast,
+            sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
+            hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast,
         )
 
 
 def track_chunk_parallel(
-    dom, n_steps, k0, par, dyn, pcells, eps_w,
+    dom, n_steps, k0, bpar, dyn, bpcells, eps_w,
     kmax, refine, delta, epsilon, pose_split, newton_iterations,
     one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
-    sbox, smode, suniq, snear, scells, scount, status, stop_code, stop_step,
-    hrec, irec, rrec, brec, bmode, want_boxes, fast, probe,
+    sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
+    hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast, probe,
 ):
     for r in prange(dom.shape[0]):  # noqa: F821 - bound to numba.prange when compiled
         # a worker thread keeps the floating-point environment of its creation: probe it there
         f = fast and probe_nearest(probe)  # noqa: F821 - bound by tracker/compiled.py
         _run(
-            r, dom, n_steps, k0, par, dyn, pcells, eps_w,
+            r, dom, n_steps, k0, bpar, dyn, bpcells, eps_w,
             kmax, refine, delta, epsilon, pose_split, newton_iterations,
             one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
-            sbox, smode, suniq, snear, scells, scount, status, stop_code, stop_step,
-            hrec, irec, rrec, brec, bmode, want_boxes, f,
+            sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
+            hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, f,
         )
 
 
-def initial_boxes(q0, x0, v0, pcells, pose_split, newton_iterations, one_box, cap, wgt, rho, sbox, smode,
-                  suniq, snear, scells, scount, fast):
+def initial_boxes(q0, x0, v0, bpcells, pose_split, newton_iterations, one_box, cap, wgt, rho, sbox, smode,
+                  suniq, snear, scells, sgeo, scount, fork_undecided, fast):
     """The boxes of sample 0: each run's initial box contracted with its first joint sample (no joint rate).
 
     ``q0 (R, 2, m)``; ``x0, v0 (R, 2, n)``.  As the one-box tracker does, the
     velocity of every box is the initial velocity box.  With ``one_box`` the
-    groups are joined into their hull.
+    groups are joined into their hull.  With geometry branches
+    (``bpcells (G + 1, 2, Cp, P)``, G > 0) and not ``fork_undecided``, the
+    initial box is contracted in each of the G branches and every box keeps
+    its branch for the whole run; otherwise every box starts in branch 0,
+    the whole geometry box.
     """
     n = robot_NPOSE
     nx = 2 * n
     m = q0.shape[2]
     inp = np.zeros((2, 1, robot_NIN))
-    cp = pcells.shape[1]
+    cp = bpcells.shape[2]
+    ngeo = bpcells.shape[0] - 1
+    at_start = ngeo > 0 and not fork_undecided and not one_box
+    g0 = 1 if at_start else 0
+    g1 = ngeo if at_start else 0
     pc = np.empty((1, cp, 2, robot_NPC))
     grp = np.empty((3, 2, nx))
     gfl = np.zeros((3, 3), np.int64)
     xp = np.empty((2, n))
     vp = np.empty((2, n))
     src = np.empty((2, nx))
-    nb = np.empty((3, 2, nx))
-    nm = np.zeros(3, np.int8)
-    nu = np.zeros(3, np.bool_)
-    nn = np.zeros(3, np.bool_)
-    nc = np.zeros(3, np.int64)
+    nmx = 3 * (g1 - g0 + 1)
+    nb = np.empty((nmx, 2, nx))
+    nm = np.zeros(nmx, np.int8)
+    nu = np.zeros(nmx, np.bool_)
+    nn = np.zeros(nmx, np.bool_)
+    nc = np.zeros(nmx, np.int64)
+    ng = np.zeros(nmx, np.int64)
     qe = robot_QE
     qde = robot_QDE
     for r in range(q0.shape[0]):
@@ -578,14 +658,16 @@ def initial_boxes(q0, x0, v0, pcells, pose_split, newton_iterations, one_box, ca
             inp[1, 0, qe + j] = q0[r, 1, j]
             inp[0, 0, qde + j] = -np.inf
             inp[1, 0, qde + j] = np.inf
-        robot_prepare(inp, pcells, pc, fast)
+        robot_prepare(inp, bpcells[0], pc, fast)
         for c in range(n):
             src[0, c] = x0[r, 0, c]
             src[1, c] = x0[r, 1, c]
             src[0, n + c] = v0[r, 0, c]
             src[1, n + c] = v0[r, 1, c]
-        count = _contract_into(inp, pcells, pc, src, n, pose_split, newton_iterations, fast, grp, gfl, xp, vp,
-                               nb, nm, nu, nn, nc, 0)
+        count = 0
+        for g in range(g0, g1 + 1):
+            count = _contract_into(inp, bpcells[g], pc, src, n, pose_split, newton_iterations, fast, grp, gfl, xp,
+                                   vp, nb, nm, nu, nn, nc, ng, count, g)
         if one_box and count > 1:
             for g in range(1, count):
                 for c in range(nx):
@@ -597,8 +679,8 @@ def initial_boxes(q0, x0, v0, pcells, pose_split, newton_iterations, one_box, ca
             nm[0] = 0
             count = 1
         if not one_box:
-            count = _absorb(nb, nm, nu, nn, nc, count, n, wgt, rho)
-            count = _merge_to_cap(nb, nm, nu, nn, nc, count, cap, n, wgt)
+            count = _absorb(nb, nm, nu, nn, nc, ng, count, n, wgt, rho)
+            count = _merge_to_cap(nb, nm, nu, nn, nc, ng, count, cap, n, wgt)
         for i in range(count):
             for c in range(n):
                 sbox[r, i, 0, c] = nb[i, 0, c]
@@ -609,12 +691,13 @@ def initial_boxes(q0, x0, v0, pcells, pose_split, newton_iterations, one_box, ca
             suniq[r, i] = nu[i]
             snear[r, i] = nn[i]
             scells[r, i] = nc[i]
+            sgeo[r, i] = ng[i]
         scount[r] = count
 
 
 TEMPLATE = (
     "_mode_index", "_group_mode", "_widest", "_bisect", "_scaled", "_nearly_in", "_merge_into", "_remove",
-    "_absorb", "_merge_to_cap", "_contract_into", "_run", "track_chunk_serial", "track_chunk_parallel",
+    "_absorb", "_merge_to_cap", "_contract_into", "_fork", "_run", "track_chunk_serial", "track_chunk_parallel",
     "initial_boxes",
 )
 """The functions compiled per robot, in dependency order."""

@@ -30,8 +30,46 @@ def _rows(a: Interval, idx) -> Interval:
     return Interval._unsafe(a.lo[idx], a.hi[idx])
 
 
-def _boxes_from_groups(groups, owner, keep_v: Interval | None = None) -> tuple[Boxes, np.ndarray]:
-    """The non-empty groups of each row as boxes, row-major in group order; and the count per row."""
+def _by_branch(geo: np.ndarray, branches: list, fn):
+    """``fn(rows, params)`` over the rows of each geometry branch, its row-wise results put back in row order.
+
+    One call with every row when all rows share a branch (always so without
+    branches: the tracker of before, to the float).  ``fn`` returns a dict or
+    a list of ``CellContraction``; every value is an ``Interval`` or an array
+    with the rows on axis 0.
+    """
+    from dataclasses import fields, replace
+
+    every = np.arange(len(geo))
+    if len(geo) == 0 or np.all(geo == geo[0]):
+        return fn(every, branches[int(geo[0]) if len(geo) else 0])
+    parts = [(np.flatnonzero(geo == g), fn(np.flatnonzero(geo == g), branches[int(g)])) for g in np.unique(geo)]
+
+    def merge(values):
+        first = values[0][1]
+        if isinstance(first, Interval):
+            lo = np.empty((len(geo), *first.lo.shape[1:]), first.lo.dtype)
+            hi = np.empty_like(lo)
+            for idx, a in values:
+                lo[idx], hi[idx] = a.lo, a.hi
+            return Interval._unsafe(lo, hi)
+        out = np.empty((len(geo), *np.shape(first)[1:]), np.asarray(first).dtype)
+        for idx, a in values:
+            out[idx] = a
+        return out
+
+    first = parts[0][1]
+    if isinstance(first, dict):
+        return {key: merge([(idx, res[key]) for idx, res in parts]) for key in first}
+    return [replace(first[i], **{f.name: merge([(idx, getattr(res[i], f.name)) for idx, res in parts])
+                                 for f in fields(first[i])}) for i in range(len(first))]
+
+
+def _boxes_from_groups(groups, owner, keep_v: Interval | None = None, geo=None) -> tuple[Boxes, np.ndarray]:
+    """The non-empty groups of each row as boxes, row-major in group order; and the count per row.
+
+    ``geo (rows,)``: the geometry branch of each row, kept by its boxes (default 0).
+    """
     n_rows = len(owner)
     parts, counts = [], np.zeros(n_rows, np.int64)
     order = []
@@ -55,7 +93,9 @@ def _boxes_from_groups(groups, owner, keep_v: Interval | None = None) -> tuple[B
     uniq = np.stack([g.unique for g in groups])[g_idx, r_idx]
     near = np.stack([g.near_type1 for g in groups])[g_idx, r_idx]
     cells = np.stack([g.alive for g in groups])[g_idx, r_idx].astype(np.int64)
-    parts.append(Boxes(Interval._unsafe(xlo, xhi), Interval._unsafe(vlo, vhi), owner[r_idx], mode, uniq, near, cells))
+    bgeo = np.zeros(len(r_idx), np.int64) if geo is None else np.asarray(geo, np.int64)[r_idx]
+    parts.append(Boxes(Interval._unsafe(xlo, xhi), Interval._unsafe(vlo, vhi), owner[r_idx], mode, uniq, near, cells,
+                       bgeo))
     return parts[0], counts
 
 
@@ -91,8 +131,11 @@ def track_union(
     """
     from ampt_cli.tracker.run import initial_boxes
 
+    from ampt_cli.tracker.union import geometry_branches
+
     rules = options.rules
-    params = robot.params
+    branches = geometry_branches(robot.params, options.geometry_branches)
+    fork = len(branches) > 1 and options.geometry_fork == "locus"
     n = robot.n_pose
     scale = pose_scale(robot)
     nr = len(runs)
@@ -110,9 +153,9 @@ def track_union(
         boxes = boxes.take(np.flatnonzero(keep))
         ref = _Refutations()
         # -- predict every box (Algorithm 1), bisecting and retrying unproved ones
-        x0, v0, owner, mode0 = boxes.x, boxes.v, boxes.owner, boxes.mode
+        x0, v0, owner, mode0, geo0 = boxes.x, boxes.v, boxes.owner, boxes.mode, boxes.geo
         depth = np.zeros(len(owner), np.int64)
-        flow = _predict(robot, params, steps, k, owner, x0, v0, eps_w, options)
+        flow = _predict(robot, branches, steps, k, owner, x0, v0, geo0, eps_w, options)
         while True:
             retry = ~flow["proved"] & ~flow["empty"] & (depth < rules.retry_depth)
             if not retry.any():
@@ -120,7 +163,8 @@ def track_union(
             idx = np.flatnonzero(retry)
             hx, hv = bisect_rows(_rows(x0, idx), _rows(v0, idx), rules.split_horizon, scale)
             h_owner = np.repeat(owner[idx], 2)
-            h_flow = _predict(robot, params, steps, k, h_owner, hx, hv, eps_w, options)
+            h_geo = np.repeat(geo0[idx], 2)
+            h_flow = _predict(robot, branches, steps, k, h_owner, hx, hv, h_geo, eps_w, options)
             # children replace their parent, in place
             order = []
             child = {int(i): 2 * j for j, i in enumerate(idx)}
@@ -136,19 +180,17 @@ def track_union(
             v0 = _pick(v0, hv, order)
             owner = np.array([owner[i] if s == "o" else h_owner[i] for s, i in order], dtype=np.int64)
             mode0 = np.array([mode0[i] if s == "o" else mode0[idx[i // 2]] for s, i in order], dtype=np.int8)
+            geo0 = np.array([geo0[i] if s == "o" else geo0[idx[i // 2]] for s, i in order], dtype=np.int64)
             depth = np.array([depth[i] if s == "o" else depth[idx[i // 2]] + 1 for s, i in order], dtype=np.int64)
         proved, empty, inside = flow["proved"], flow["empty"], flow["inside"]
         unproved = ~proved & ~empty
         # -- contract the proved rows
         go = proved & inside
         gidx = np.flatnonzero(go)
-        groups = contract_groups(
-            robot, _rows(flow["x_pred"], gidx), _rows(flow["v_pred"], gidx),
-            steps.gather(k, "q_end", owner[gidx]), steps.gather(k, "qd_end", owner[gidx]),
-            params, options.pose_split, options.param_split, options.newton_iterations,
-        ) if len(gidx) else None
+        groups = _contract(robot, branches, steps, k, owner[gidx], _rows(flow["x_pred"], gidx),
+                           _rows(flow["v_pred"], gidx), geo0[gidx], options) if len(gidx) else None
         if groups is not None:
-            new, counts = _boxes_from_groups(groups, owner[gidx])
+            new, counts = _boxes_from_groups(groups, owner[gidx], geo=geo0[gidx])
         else:
             new, counts = Boxes.concat([], n), np.zeros(0, np.int64)
         alive_rows = np.zeros(len(owner), bool)
@@ -160,9 +202,11 @@ def track_union(
                 ref.add(owner[i], _WS, mode0[i])
             elif proved[i] and not alive_rows[i]:
                 ref.add(owner[i], _LCE, mode0[i])
-        # -- split passes
+        # -- geometry forks, split passes
+        if fork:
+            new = _fork_pass(robot, branches, steps, k, new, rules, options, ref)
         for _ in range(rules.split_passes):
-            new = _split_pass(robot, params, steps, k, new, rules, options, ref, scale)
+            new = _split_pass(robot, branches, steps, k, new, rules, options, ref, scale)
         # -- merge over the cap, keeping each run's boxes in order
         parts = []
         for r in np.unique(new.owner):
@@ -192,7 +236,58 @@ def _pick(old, new, order):
     return np.array([old[i] if s == "o" else new[i] for s, i in order], dtype=old.dtype)
 
 
-def _predict(robot, params, steps, k, owner, x, v, eps_w, options) -> dict:
+def _predict(robot, branches, steps, k, owner, x, v, geo, eps_w, options) -> dict:
+    """Algorithm 1 for the given boxes with their runs' step-``k`` domains, each in its geometry branch."""
+    return _by_branch(geo, branches, lambda idx, params: _predict_in(
+        robot, params, steps, k, owner[idx], _rows(x, idx), _rows(v, idx), eps_w, options))
+
+
+def _contract(robot, branches, steps, k, owner, x, v, geo, options):
+    """``contract_groups`` of the given predicted boxes, each with its geometry branch's parameter cells."""
+    return _by_branch(geo, branches, lambda idx, params: contract_groups(
+        robot, _rows(x, idx), _rows(v, idx), steps.gather(k, "q_end", owner[idx]),
+        steps.gather(k, "qd_end", owner[idx]), params, options.pose_split, options.param_split,
+        options.newton_iterations))
+
+
+def _fork_pass(robot, branches, steps, k, boxes: Boxes, rules, options, ref) -> Boxes:
+    """Each undecided box of branch 0 becomes its copies in the G branches, contracted again (``union_kernel._fork``).
+
+    Per run, in row order, while the run has room for G - 1 more boxes (its
+    boxes so far plus the ones still to come plus G at most ``max_boxes``).
+    """
+    ng = len(branches) - 1
+    want = (boxes.geo == 0) & (boxes.mode == 0)
+    if not want.any():
+        return boxes
+    parts = []
+    count: dict[int, int] = {}
+    left = {int(r): int(np.count_nonzero(boxes.owner == r)) for r in np.unique(boxes.owner)}
+    for i in range(len(boxes)):
+        r = int(boxes.owner[i])
+        left[r] -= 1
+        have = count.get(r, 0)
+        if not want[i] or have + left[r] + ng > rules.max_boxes:
+            parts.append(boxes.take([i]))
+            count[r] = have + 1
+            continue
+        made = 0
+        for g in range(1, ng + 1):
+            grp = contract_groups(
+                robot, _rows(boxes.x, [i]), _rows(boxes.v, [i]), steps.gather(k, "q_end", boxes.owner[[i]]),
+                steps.gather(k, "qd_end", boxes.owner[[i]]), branches[g], options.pose_split, options.param_split,
+                options.newton_iterations)
+            kids, _ = _boxes_from_groups(grp, boxes.owner[[i]], geo=np.array([g]))
+            if len(kids):
+                parts.append(kids)
+                made += len(kids)
+        if made == 0:
+            ref.add(r, _LCE, boxes.mode[i])
+        count[r] = have + made
+    return Boxes.concat(parts, boxes.x.shape[-1])
+
+
+def _predict_in(robot, params, steps, k, owner, x, v, eps_w, options) -> dict:
     """Algorithm 1 for the given boxes with their runs' step-``k`` domains (as ``generic_step``)."""
     g = lambda a: steps.gather(k, a, owner)  # noqa: E731
     q, qd, qdd, tau, h = g("q_step"), g("qd_step"), g("qdd_step"), g("tau_step"), g("h")
@@ -207,7 +302,7 @@ def _predict(robot, params, steps, k, owner, x, v, eps_w, options) -> dict:
     }
 
 
-def _split_pass(robot, params, steps, k, boxes: Boxes, rules, options, ref, scale) -> Boxes:
+def _split_pass(robot, branches, steps, k, boxes: Boxes, rules, options, ref, scale) -> Boxes:
     """One split pass over every run's boxes (``union.split_order``), halves contracted again."""
     chosen = []
     for r in np.unique(boxes.owner):
@@ -219,11 +314,9 @@ def _split_pass(robot, params, steps, k, boxes: Boxes, rules, options, ref, scal
     idx = np.array(chosen, dtype=np.int64)
     hx, hv = bisect_rows(_rows(boxes.x, idx), _rows(boxes.v, idx), rules.split_horizon, scale)
     h_owner = np.repeat(boxes.owner[idx], 2)
-    groups = contract_groups(
-        robot, hx, hv, steps.gather(k, "q_end", h_owner), steps.gather(k, "qd_end", h_owner),
-        params, options.pose_split, options.param_split, options.newton_iterations,
-    )
-    kids, counts = _boxes_from_groups(groups, h_owner)
+    h_geo = np.repeat(boxes.geo[idx], 2)
+    groups = _contract(robot, branches, steps, k, h_owner, hx, hv, h_geo, options)
+    kids, counts = _boxes_from_groups(groups, h_owner, geo=h_geo)
     start = np.concatenate([[0], np.cumsum(counts)])
     parts = []
     for i in range(len(boxes)):
@@ -292,7 +385,10 @@ def _finish_step(r, k, t, new: Boxes, fr, unproved, ref, status, outcomes, lengt
     elif k == lengths[r] - 1:
         from ampt_cli.tracker.compiled import last_step_reason
 
-        ok = out.last_mode != 0 and run_mode != 0 and wx <= options.success_width
+        from ampt_cli.tracker.union import verdict_width
+
+        vw = wx if np.all(new.geo[rows] == 0) else verdict_width(_rows(new.x, rows), new.geo[rows], scale)
+        ok = out.last_mode != 0 and run_mode != 0 and vw <= options.success_width
         status[r] = SUCCESS if ok else DIVERGED
         if ok:
             out.stop("success", k + 1, t, "")
