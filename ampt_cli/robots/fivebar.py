@@ -139,6 +139,13 @@ class FiveBar(EquationsRobot):
 
         return fp.fk(q, xi, mode)
 
+    def mode_gap_point(self, q, xi):
+        """Half the distance of the two assembly solutions (m), ``(...)``; 0 past the fold (no solution)."""
+        from ampt_cli.robots import fivebar_point as fp
+
+        d = 0.5 * np.linalg.norm(fp.fk(q, xi, 1) - fp.fk(q, xi, -1), axis=-1)
+        return np.where(np.isfinite(d), d, 0.0)
+
     def ik_point(self, x, xi, working=None):
         from ampt_cli.robots import fivebar_point as fp
 

@@ -4,8 +4,9 @@ A cheap, kinematic estimate for ``summary.json`` ``limit`` (docs/tracker.md,
 "The tracker's own limit").  It is a hint for the user, never part of a
 verdict: the verdict stays "diverged, both modes remain consistent".
 
-At a joint sample q the two assembly solutions FK(q, ξ, +1) and FK(q, ξ, −1)
-lie on either side of the Type 2 locus; half their distance, the *gap*, is
+At a joint sample q two forward-kinematics solutions of opposite aspects
+(``robot.mode_gap_point``) lie on either side of the Type 2 locus; half their
+distance, the *gap*, is
 how far the platform is from the fold for that geometry (0 on the locus, and
 0 too where the joints are past the fold for that ξ: no solution).
 
@@ -35,6 +36,12 @@ how far the platform is from the fold for that geometry (0 on the locus, and
      this close to the locus with these bounds (ceiling-findings: after a
      close turn-back the reflected branch needs torques within a few
      0.01 N·m of the true ones): ``undecidable``.
+
+Robots offer it through ``mode_gap_point(q, xi)``; the five-bar does (its
+two solutions merge at the fold and vanish past it).  The 3-RPR does not
+yet: past a fold its two merged solutions vanish but others remain, so the
+distance of the nearest opposite pair jumps instead of reaching 0; its
+``limit`` is ``unknown``.
 
 How reliable: an estimate from floats, never part of a verdict.  The
 nominal geometry is not the true one, so the band's time is that of the
@@ -73,18 +80,9 @@ def _geometries(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 
 
 def _gaps(robot, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
-    """Half the distance of the two assembly solutions, per row of ``q (K, m)`` / ``xi (K, P)``; 0 without one."""
-    out = np.zeros(len(q))
-    n = min(2, robot.n_pose)  # the position: the locus is crossed by the platform point
-    for i in range(len(q)):
-        try:
-            a = np.asarray(robot.fk_point(q[i], xi[i], 1), dtype=np.float64)[..., :n]
-            b = np.asarray(robot.fk_point(q[i], xi[i], -1), dtype=np.float64)[..., :n]
-        except (ValueError, ArithmeticError):
-            continue
-        d = 0.5 * float(np.hypot(*(a - b))) if a.shape == b.shape == (n,) else np.nan
-        out[i] = d if np.isfinite(d) else 0.0
-    return out
+    """The robot's ``mode_gap_point`` per row of ``q (K, m)`` / ``xi (K, P)``: distance to the fold (m), 0 past it."""
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        return np.asarray(robot.mode_gap_point(np.ascontiguousarray(q), np.ascontiguousarray(xi)), dtype=np.float64)
 
 
 def _platform_mass(robot) -> float:
@@ -104,12 +102,13 @@ def tracker_limit(robot, q: np.ndarray, period: float, platform_force: float) ->
     | ``unknown``), ``standoff_mm``, ``separable_mm``, ``reach``,
     ``band_ms``, ``force_needed_N``, ``passage_sample`` and a one-line ``text``.
     """
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim != 2 or len(q) == 0 or not hasattr(robot, "mode_gap_point"):
+        return {"kind": "unknown", "standoff_mm": None, "separable_mm": None, "reach": None, "band_ms": None,
+                "force_needed_N": None, "passage_sample": None,
+                "text": "no estimate of the band around the locus for this robot (no mode_gap_point) or recording"}
     lo = np.asarray(robot.params.lo, dtype=np.float64)
     hi = np.asarray(robot.params.hi, dtype=np.float64)
-    q = np.asarray(q, dtype=np.float64)
-    if q.ndim != 2 or len(q) == 0:
-        return {"kind": "unknown", "standoff_mm": None, "separable_mm": None, "reach": None, "band_ms": None,
-                "force_needed_N": None, "passage_sample": None, "text": "no joint sample to estimate the stand-off from"}
     mid = 0.5 * (lo + hi)
     nominal = _gaps(robot, q, np.broadcast_to(mid, (len(q), len(mid))))
     k = int(np.argmin(nominal))
