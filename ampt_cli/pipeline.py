@@ -86,6 +86,10 @@ def prepare_run(
     dom = DomainSource(rec.time, rec.q, rec.tau, e, eps_tau, cfg.uncertainty.torque_window,
                        gaps=rec.gaps, period=float(cfg.sampling.period[1]))  # wider domains across dropped samples
     q0 = Interval(rec.q[0]) + e
+    from ampt_cli.config.poses import check_pairs
+
+    check_pairs(x0, "x0", cfg.robot.kind)  # the library's arguments: the options' check (config/poses.py)
+    check_pairs(v0, "v0", cfg.robot.kind)
     x_box = _box(x0 if x0 is not None else cfg.initial.pose, "initial.pose", cfg.source)
     v_box = _box(v0 if v0 is not None else cfg.initial.velocity, "initial.velocity", cfg.source)
     from ampt_cli.preflight import check_assemblable  # shared with `config check`

@@ -67,7 +67,8 @@ def test_sample_by_sample_gives_the_rows_and_verdict_of_track(name):
         returned += tracker.push(t, q, tau)
     summary = tracker.close()
     assert returned == tracker.rows
-    strip = lambda r: {k: v for k, v in r.items() if k != "_boxes"}  # noqa: E731
+    extra = ("_boxes", "pose", "velocity", "latency_ms", "mode_change")  # the JSON line's keys (stream.output.step_record)
+    strip = lambda r: {k: v for k, v in r.items() if k not in extra}  # noqa: E731
     assert [strip(r) for r in tracker.rows] == ref.outcome.rows
     for key in ("verdict", "reason", "start_mode", "final_mode", "mode_changes", "undecided_steps", "stop_step",
                 "max_pose_width", "final_pose_width", "boxes_max", "refutations", "branches"):

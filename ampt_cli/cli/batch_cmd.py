@@ -12,7 +12,9 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 from rich.text import Text
 
-from ampt_cli.cli.options import CONFIG_OPTION, JSON_OPTION, SET_OPTION, VAR_OPTION, run_cli, with_var
+from ampt_cli.cli.options import (
+    CONFIG_OPTION, JSON_OPTION, SET_OPTION, TAU_OPTION, V0_OPTION, VAR_OPTION, X0_OPTION, run_cli, tracking_overrides,
+)
 from ampt_cli.cli.sweep_cmd import STYLES
 from ampt_cli.errors import InputError
 
@@ -47,6 +49,9 @@ def batch(
     expect: Path = typer.Option(..., "--expect", "-e", help="Expectation file (TOML, \\[\\[expect]] rules; see docs/sweep.md)."),
     junit: Optional[Path] = typer.Option(None, "--junit", metavar="FILE", help="Also write a JUnit XML report there."),
     workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Local processes (default: all cores)."),
+    tau: Optional[float] = TAU_OPTION,
+    x0: Optional[str] = X0_OPTION,
+    v0: Optional[str] = V0_OPTION,
     set_: Optional[list[str]] = SET_OPTION,
     var: Optional[str] = VAR_OPTION,
     as_json: bool = JSON_OPTION,
@@ -59,7 +64,6 @@ def batch(
     expectation.  Exit status 0 when every recording matches, 1 when one
     differs or cannot be read (the others still run), 2 for a bad input.
     """
-    from ampt_cli.config import parse_overrides
     from ampt_cli.sweep.batch import run_batch
 
     if workers is not None and workers < 1:
@@ -70,7 +74,7 @@ def batch(
                   disable=as_json or not console.is_terminal) as bar:
         task = bar.add_task("batch", total=None)
         result = run_batch(
-            folder, config, expect, workers=workers, overrides=with_var(parse_overrides(set_), var), junit=junit,
+            folder, config, expect, workers=workers, overrides=tracking_overrides(set_, var, x0=x0, v0=v0, tau=tau), junit=junit,
             on_start=lambda n: bar.update(task, total=n, completed=0),
             on_progress=lambda done: bar.update(task, completed=done),
         )

@@ -12,7 +12,9 @@ from rich.table import Table
 from rich.text import Text
 
 from ampt_cli.cli.model_cmd import parse_pair
-from ampt_cli.cli.options import CONFIG_OPTION, JSON_OPTION, SET_OPTION, VAR_OPTION, run_cli, with_var
+from ampt_cli.cli.options import (
+    CONFIG_OPTION, JSON_OPTION, SET_OPTION, V0_OPTION, VAR_OPTION, X0_OPTION, run_cli, tracking_overrides,
+)
 from ampt_cli.cli.sweep_cmd import STYLES
 from ampt_cli.sweep.calibrate import DEFAULT_GRID, DEFAULT_RANGE, DEFAULT_TOLERANCE
 
@@ -62,6 +64,8 @@ def calibrate(
     tolerance: float = typer.Option(DEFAULT_TOLERANCE, "--tolerance", help="Width of the final brackets, in % of tau_max."),
     range_: str = typer.Option(f"{DEFAULT_RANGE[0]:g},{DEFAULT_RANGE[1]:g}", "--range", metavar="LO,HI", help="ετ range scanned (% of tau_max)."),
     grid: int = typer.Option(DEFAULT_GRID, "--grid", help="Values of the first scan (a finer grid finds narrower verdict islands)."),
+    x0: Optional[str] = X0_OPTION,
+    v0: Optional[str] = V0_OPTION,
     set_: Optional[list[str]] = SET_OPTION,
     var: Optional[str] = VAR_OPTION,
     as_json: bool = JSON_OPTION,
@@ -74,7 +78,6 @@ def calibrate(
     boundary found by the scan is refined).  Exit status 0 when some ετ gives
     success, 3 when none does, 4 when every value is empty; 2 for a bad input.
     """
-    from ampt_cli.config import parse_overrides
     from ampt_cli.sweep.calibrate import calibrate as run
 
     lo, hi = parse_pair(range_, "--range")
@@ -82,7 +85,7 @@ def calibrate(
     with console.status("calibrating", spinner="dots") as status:
         if as_json or not console.is_terminal:
             status.stop()
-        result = run(log, config, tolerance=tolerance, lo=lo, hi=hi, grid=grid, overrides=with_var(parse_overrides(set_), var),
+        result = run(log, config, tolerance=tolerance, lo=lo, hi=hi, grid=grid, overrides=tracking_overrides(set_, var, x0=x0, v0=v0),
                      on_round=lambda k, n: status.update(f"calibrating: batch {k}, {n} ετ value(s)"))
     data = result.to_dict()
     if as_json:

@@ -13,7 +13,8 @@ from rich.table import Table
 from rich.text import Text
 
 from ampt_cli.cli.options import (
-    CONFIG_OPTION, DPI_OPTION, JSON_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, VAR_OPTION, run_cli, with_var,
+    CONFIG_OPTION, DPI_OPTION, JSON_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, TAU_OPTION, V0_OPTION, VAR_OPTION,
+    X0_OPTION, run_cli, tracking_overrides,
 )
 
 __all__ = ["register", "compare_table", "print_newton_summary"]
@@ -86,7 +87,6 @@ def print_newton_summary(s: dict, files: dict) -> None:
 _LOG_HELP = "Recording: CSV, Parquet or MAT; a <log>.truth.json / .truth.parquet beside it is used."
 _VMAX_HELP = "Velocity bound of the vmax tracker (default: baselines.vmax of the config, 1.5)."
 _AMAX_HELP = "Acceleration bound of the amax tracker (default: baselines.amax of the config, 60)."
-_TAU_HELP = "Torque uncertainty in % of tau_max for dynamics (overrides the config)."
 _OUT_HELP = "Folder of the --plot figure (default: <log>.ampt/ next to the log)."
 _PLOT_HELP = "Write compare.png (or .pdf, .svg: --plot-format): the four pose tracks over the workspace with the Type 2 locus."
 
@@ -96,7 +96,9 @@ def compare(
     config: Path = CONFIG_OPTION,
     vmax: Optional[str] = typer.Option(None, "--vmax", metavar="M/S", help=_VMAX_HELP),
     amax: Optional[str] = typer.Option(None, "--amax", metavar="M/S2", help=_AMAX_HELP),
-    tau: Optional[str] = typer.Option(None, "--tau", metavar="PERCENT", help=_TAU_HELP),
+    tau: Optional[float] = TAU_OPTION,
+    x0: Optional[str] = X0_OPTION,
+    v0: Optional[str] = V0_OPTION,
     out: Optional[Path] = typer.Option(None, "--out", help=_OUT_HELP),
     plot: bool = typer.Option(False, "--plot", help=_PLOT_HELP),
     dpi: int = DPI_OPTION,
@@ -107,15 +109,7 @@ def compare(
 ) -> None:
     """Run dynamics (the paper), vmax, amax and point Newton on LOG side by side (exit 0 once compared)."""
     from ampt_cli.compare import compare_log
-    from ampt_cli.config import parse_overrides
-    from ampt_cli.errors import InputError
-
-    tau_percent = None
-    if tau is not None:
-        try:
-            tau_percent = float(tau)
-        except ValueError:
-            raise InputError(f"--tau: {tau!r} is not a percentage >= 0") from None
+    tau_percent = tau
     plot_path = None
     if plot:
         from ampt_cli.report.plots import check_figure_options
@@ -126,7 +120,7 @@ def compare(
     busy = err.status(f"comparing the methods on {log.name}") if err.is_terminal and not json_out else nullcontext()
     with busy:
         result = compare_log(
-            log, config, vmax=vmax, amax=amax, tau_percent=tau_percent, overrides=with_var(parse_overrides(set_), var),
+            log, config, vmax=vmax, amax=amax, tau_percent=tau_percent, overrides=tracking_overrides(set_, var, x0=x0, v0=v0),
             plot_path=plot_path, plot_dpi=dpi,
         )
     data = result.to_dict()

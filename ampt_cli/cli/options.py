@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import math
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -19,7 +20,7 @@ from typing import Any, TypeVar
 
 import typer
 
-from ampt_cli.errors import AmptError, AmptWarning
+from ampt_cli.errors import AmptError, AmptWarning, InputError
 
 __all__ = [
     "EXIT_USER_ERROR",
@@ -38,6 +39,14 @@ __all__ = [
     "DPI_OPTION",
     "PLOT_FORMAT_OPTION",
     "with_var",
+    "X0_OPTION",
+    "V0_OPTION",
+    "TAU_OPTION",
+    "PAIRS_HELP",
+    "parse_box",
+    "tracking_overrides",
+    "warn_tau",
+    "TAU_PLAUSIBLE",
 ]
 
 EXIT_USER_ERROR = 2  # an AmptError: bad input the user can fix
@@ -172,3 +181,93 @@ def with_var(overrides: dict[str, Any], var: str | None) -> dict[str, Any]:
     log = dict(overrides.get("log", {})) if isinstance(overrides.get("log"), dict) else {}
     log["mat_var"] = var
     return {**overrides, "log": log}
+
+
+# --- the start box and the torque bound: every verb that tracks takes them -----------------
+PAIRS_HELP = "one LO,HI pair per pose coordinate: x,y for the five-bar, x,y,phi for the 3-RPR"
+TAU_PLAUSIBLE = 100.0
+"""ετ above this (% of tau_max: more than the torque itself) gets a warning; the paper tries 1-30 %,
+``ampt calibrate`` scans 0-40 % by default."""
+
+
+def warn_tau(value: float | None, option: str = "--tau") -> float | None:
+    """One ``warning:`` line for a finite ετ above :data:`TAU_PLAUSIBLE` (the value is kept)."""
+    if value is not None and math.isfinite(value) and value > TAU_PLAUSIBLE:
+        warnings.warn(
+            f"{option}: {value:g} % of tau_max is more than the torque itself (the paper tries 1 to 30 %, "
+            "ampt calibrate scans 0 to 40 %): a fraction given as a percentage, or a typo?",
+            AmptWarning, stacklevel=2,
+        )
+    return value
+
+
+def _tau_callback(value: float | None) -> float | None:
+    return warn_tau(value)
+
+
+X0_OPTION = typer.Option(
+    None, "--x0", metavar="LO,HI,...",
+    help=f"Initial pose box, {PAIRS_HELP} (m, rad); default [initial] pose of the config or the log's overlay.",
+)
+V0_OPTION = typer.Option(
+    None, "--v0", metavar="LO,HI,...",
+    help=f"Initial velocity box, {PAIRS_HELP} (m/s, rad/s); default [initial] velocity.",
+)
+TAU_OPTION = typer.Option(
+    None, "--tau", metavar="PERCENT", callback=_tau_callback,
+    help="Torque (force, for linear actuators) uncertainty ετ in % of tau_max (f_max); overrides "
+    "uncertainty.torque_percent.",
+)
+
+
+def parse_box(text: str | None, option: str) -> list[tuple[float, float]] | None:
+    """``"XLO,XHI,YLO,YHI"`` -> ``[(XLO, XHI), (YLO, YHI)]`` (the count is checked against the robot later:
+    :func:`ampt_cli.config.poses.check_pairs`)."""
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{option}: {text!r} is not a list of numbers (expected LO,HI,LO,HI, {PAIRS_HELP})") from None
+    if len(vals) % 2 or not vals:
+        raise InputError(f"{option}: {text!r} has {len(vals)} numbers (expected LO,HI pairs, {PAIRS_HELP})")
+    if not all(math.isfinite(v) for v in vals):
+        raise InputError(f"{option}: {text!r} holds a value that is not finite (expected LO,HI,LO,HI)")
+    pairs = [(vals[i], vals[i + 1]) for i in range(0, len(vals), 2)]
+    for lo, hi in pairs:
+        if lo > hi:
+            raise InputError(f"{option}: lower bound {lo} above upper bound {hi}")
+    return pairs
+
+
+def tracking_overrides(set_: list[str] | None, var: str | None = None, *, x0: str | None = None,
+                       v0: str | None = None, tau: float | None = None) -> dict[str, Any]:
+    """``--set`` items, ``--var``, ``--x0`` / ``--v0`` (and ``--tau``) as one overrides dict for the configuration.
+
+    The start boxes become ``initial.pose`` / ``initial.velocity`` and ``--tau``
+    ``uncertainty.torque_percent``, labelled with their option
+    (``config.loader.LABELS_KEY``) so that a box of the wrong size is reported
+    as ``--x0: expected 3 LO,HI pairs (x, y, phi) for the 3-RPR, got 2`` by
+    the configuration's own check, once, for every verb.
+    """
+    from ampt_cli.config import parse_overrides
+    from ampt_cli.config.loader import LABELS_KEY
+
+    out = with_var(parse_overrides(set_), var)
+    labels: dict[str, str] = {}
+    initial = dict(out.get("initial", {})) if isinstance(out.get("initial"), dict) else {}
+    for key, option, text in (("pose", "--x0", x0), ("velocity", "--v0", v0)):
+        pairs = parse_box(text, option)
+        if pairs is not None:
+            initial[key] = [[float(lo), float(hi)] for lo, hi in pairs]
+            labels[f"initial.{key}"] = option
+    if initial:
+        out["initial"] = initial
+    if tau is not None:
+        unc = dict(out.get("uncertainty", {})) if isinstance(out.get("uncertainty"), dict) else {}
+        unc["torque_percent"] = float(tau)
+        out["uncertainty"] = unc
+        labels["uncertainty.torque_percent"] = "--tau"
+    if labels:
+        out[LABELS_KEY] = labels
+    return out

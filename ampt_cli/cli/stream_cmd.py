@@ -9,7 +9,7 @@ from typing import Optional
 import typer
 from rich.console import Console
 
-from ampt_cli.cli.options import CONFIG_OPTION, SET_OPTION, run_cli
+from ampt_cli.cli.options import CONFIG_OPTION, SET_OPTION, TAU_OPTION, V0_OPTION, X0_OPTION, run_cli, tracking_overrides
 from ampt_cli.errors import InputError
 from ampt_cli.tracker.verdict import EXIT_CODES
 
@@ -22,9 +22,9 @@ def stream(
     follow: Optional[Path] = typer.Option(None, "--follow", help="Read a CSV file another program is still writing."),
     udp: Optional[str] = typer.Option(None, "--udp", metavar="HOST:PORT", help="Receive one sample per UDP datagram (layout: the stream section of the config)."),
     idle: Optional[float] = typer.Option(None, "--idle", metavar="SECONDS", help="--follow / --udp: end after this long without data (default: stream.idle)."),
-    tau: Optional[float] = typer.Option(None, "--tau", help="Torque uncertainty in % of tau_max (overrides the config)."),
-    x0: Optional[str] = typer.Option(None, "--x0", help="Initial pose box LO,HI per coordinate."),
-    v0: Optional[str] = typer.Option(None, "--v0", help="Initial velocity box LO,HI per coordinate."),
+    tau: Optional[float] = TAU_OPTION,
+    x0: Optional[str] = X0_OPTION,
+    v0: Optional[str] = V0_OPTION,
     out: Optional[Path] = typer.Option(None, "--out", help="Also write steps, union and summary.json there when the stream ends."),
     fmt: str = typer.Option("parquet", "--format", help="Table format of --out: parquet or csv."),
     on_change: Optional[str] = typer.Option(None, "--on-change", metavar="CMD", help="Run CMD (in the background) at every certified mode change; AMPT_MODE holds the new mode."),
@@ -37,8 +37,7 @@ def stream(
     A step is tracked when the sample two after its end arrives.  Exit status
     as track: 0 success, 3 diverged, 4 empty, 2 bad input.
     """
-    from ampt_cli.cli.track_cmd import parse_box
-    from ampt_cli.config import load_config, parse_overrides
+    from ampt_cli.config import load_config
     from ampt_cli.stream.output import JsonLines, LiveView
     from ampt_cli.stream.run import run_stream
     from ampt_cli.stream.sources import follow as follow_source
@@ -51,7 +50,7 @@ def stream(
         raise InputError(f"--format: {fmt!r} is not a table format (expected parquet or csv)")
     if idle is not None and not idle > 0:
         raise InputError(f"--idle: {idle} is not a duration > 0 s")
-    cfg = load_config(config, overlay, overrides=parse_overrides(set_))
+    cfg = load_config(config, overlay, overrides=tracking_overrides(set_, x0=x0, v0=v0))
     err = Console(stderr=True)
     wait = cfg.stream.idle if idle is None else idle
     if udp is not None:
@@ -88,11 +87,8 @@ def stream(
     from ampt_cli.robots import make_robot
     from ampt_cli.tracker.union_run import pose_names
 
-    n = make_robot(cfg.robot).n_pose
-    args = dict(packets=packets, source=source, x0=parse_box(x0, "--x0"), v0=parse_box(v0, "--v0"), tau_percent=tau,
+    args = dict(packets=packets, source=source, tau_percent=tau,
                 out_dir=out, fmt=fmt, on_change=on_change, emit=emit, report=report, ready=ready)
-    if args["x0"] is not None and len(args["x0"]) != n or args["v0"] is not None and len(args["v0"]) != n:
-        raise InputError(f"--x0 / --v0: expected {n} LO,HI pairs (one per pose coordinate)")
     if live:
         view = LiveView(Console(), pose_names(make_robot(cfg.robot)), source)
         with view:

@@ -13,7 +13,8 @@ from rich.table import Table
 from rich.text import Text
 
 from ampt_cli.cli.options import (
-    CONFIG_OPTION, DPI_OPTION, JSON_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, VAR_OPTION, run_cli, with_var,
+    CONFIG_OPTION, DPI_OPTION, JSON_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, V0_OPTION, VAR_OPTION, X0_OPTION, run_cli,
+    tracking_overrides,
 )
 from ampt_cli.errors import InputError
 
@@ -70,6 +71,8 @@ def sweep(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", metavar="ADDRESS", help="Send the chunks to this Dask scheduler instead (needs ampt\\[dask])."),
     resume: bool = typer.Option(False, "--resume", help="Skip the runs already saved in --out (after an interruption)."),
     chunk: Optional[int] = typer.Option(None, "--chunk", help="Runs per batch (default: eight chunks per worker, at most 64)."),
+    x0: Optional[str] = X0_OPTION,
+    v0: Optional[str] = V0_OPTION,
     set_: Optional[list[str]] = SET_OPTION,
     var: Optional[str] = VAR_OPTION,
     as_json: bool = JSON_OPTION,
@@ -85,7 +88,6 @@ def sweep(
     Exit status 0, or 2 with one line on stderr for a bad input or a
     recording that could not be read (the others are still tracked).
     """
-    from ampt_cli.config import parse_overrides
     from ampt_cli.sweep import run_sweep
 
     if workers is not None and workers < 1:
@@ -114,7 +116,7 @@ def sweep(
             scheduler=scheduler,
             resume=resume,
             chunk=chunk,
-            overrides=with_var(parse_overrides(set_), var),
+            overrides=tracking_overrides(set_, var, x0=x0, v0=v0),
             on_start=lambda todo, done: bar.update(task, total=todo, completed=0),
             on_progress=lambda done: bar.update(task, completed=done),
             plot_dpi=dpi,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Optional
 
@@ -12,31 +11,13 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
 from ampt_cli.cli.options import (
-    CONFIG_OPTION, DPI_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, VAR_OPTION, run_cli, with_var,
+    CONFIG_OPTION, DPI_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, TAU_OPTION, V0_OPTION, VAR_OPTION, X0_OPTION,
+    parse_box, run_cli, tracking_overrides,
 )
 from ampt_cli.errors import InputError
 from ampt_cli.tracker import EXIT_CODES, SYMBOLS
 
 __all__ = ["register", "parse_box"]
-
-
-def parse_box(text: str | None, option: str) -> list[tuple[float, float]] | None:
-    """``"XLO,XHI,YLO,YHI"`` -> ``[(XLO, XHI), (YLO, YHI)]``."""
-    if text is None:
-        return None
-    try:
-        vals = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise InputError(f"{option}: {text!r} is not a list of numbers (expected LO,HI,LO,HI)") from None
-    if len(vals) % 2 or not vals:
-        raise InputError(f"{option}: {text!r} has {len(vals)} numbers (expected LO,HI pairs)")
-    if not all(math.isfinite(v) for v in vals):
-        raise InputError(f"{option}: {text!r} holds a value that is not finite (expected LO,HI,LO,HI)")
-    pairs = [(vals[i], vals[i + 1]) for i in range(0, len(vals), 2)]
-    for lo, hi in pairs:
-        if lo > hi:
-            raise InputError(f"{option}: lower bound {lo} above upper bound {hi}")
-    return pairs
 
 
 def _mode(m: int) -> str:
@@ -47,9 +28,9 @@ def track(
     log: Path = typer.Argument(..., help="Recording: CSV, Parquet or MAT (v4, v5, v7.3)."),
     config: Path = CONFIG_OPTION,
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder (default: <log>.ampt/ next to the log)."),
-    tau: Optional[float] = typer.Option(None, "--tau", help="Torque uncertainty in % of tau_max (overrides the config)."),
-    x0: Optional[str] = typer.Option(None, "--x0", help="Initial pose box XLO,XHI,YLO,YHI (m)."),
-    v0: Optional[str] = typer.Option(None, "--v0", help="Initial velocity box VXLO,VXHI,VYLO,VYHI (m/s)."),
+    tau: Optional[float] = TAU_OPTION,
+    x0: Optional[str] = X0_OPTION,
+    v0: Optional[str] = V0_OPTION,
     fmt: str = typer.Option("parquet", "--format", help="Per-step table format: parquet or csv."),
     plot: bool = typer.Option(False, "--plot", help="Also write the figures (boxes, widths, efficiency; orientation beyond x, y)."),
     dpi: int = DPI_OPTION,
@@ -66,7 +47,6 @@ def track(
     ),
 ) -> None:
     """Track LOG and certify its pose and assembly mode (exit 0 success, 3 diverged, 4 empty)."""
-    from ampt_cli.config import parse_overrides
     from ampt_cli.pipeline import track_log
 
     with_json = json_out
@@ -89,9 +69,7 @@ def track(
             config,
             method=method,
             tau_percent=tau,
-            x0=parse_box(x0, "--x0"),
-            v0=parse_box(v0, "--v0"),
-            overrides=with_var(parse_overrides(set_), var),
+            overrides=tracking_overrides(set_, var, x0=x0, v0=v0),
             out_dir=out_dir,
             fmt=fmt,
             plot=plot,

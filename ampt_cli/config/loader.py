@@ -34,6 +34,8 @@ __all__ = [
     "KNOWN_ROBOT_KINDS",
     "ROBOT_LAYOUTS",
     "OVERRIDES_LABEL",
+    "LABELS_KEY",
+    "dotted_to_nested",
     "load_config",
     "config_for_log",
     "overlay_path_for",
@@ -77,6 +79,9 @@ KNOWN_ROBOT_KINDS: tuple[str, ...] = ("fivebar", "3rpr")
 
 OVERRIDES_LABEL = "command line"
 """Name used in error messages for values given as command-line overrides."""
+
+LABELS_KEY = "__labels__"
+"""A key of ``overrides``: ``{"initial.pose": "--x0"}`` names the option a value came from, for the messages."""
 
 _TOML_POS = re.compile(r"^(?P<what>.*?)\s*\((?:at line (?P<line>\d+), column (?P<col>\d+)|at end of document)\)$")
 
@@ -177,6 +182,35 @@ def _normalize_override(value: Any) -> Any:
     return value
 
 
+def dotted_to_nested(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """``{"initial.pose": v, "tracker": {"kmax": 20}}`` -> nested tables (the dotted keys of ``--set``).
+
+    A dotted key and a nested table may both be given; they are merged, and a
+    key given twice is an error.
+    """
+    out: dict[str, Any] = {}
+    for key, value in overrides.items():
+        if key == LABELS_KEY:
+            continue
+        parts = [p.strip() for p in str(key).split(".")]
+        if not all(parts):
+            raise InputError(f"overrides: {key!r}: an empty part in a dotted key (expected e.g. tracker.kmax)")
+        value = dotted_to_nested(value) if isinstance(value, Mapping) else value
+        node = out
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+            if not isinstance(node, dict):
+                raise InputError(f"overrides: {key!r} conflicts with another value of {p!r} (expected one value per key)")
+        last = parts[-1]
+        if isinstance(value, dict) and isinstance(node.get(last), dict):
+            node[last] = merge_tables(node[last], value)
+        elif last in node:
+            raise InputError(f"overrides: {key!r} is given twice (expected one value per key)")
+        else:
+            node[last] = value
+    return out
+
+
 def parse_overrides(items: list[str] | tuple[str, ...] | None, option: str = "--set") -> dict[str, Any]:
     """Turn ``["tracker.kmax=20", "log.angle_unit=deg"]`` into a nested dict.
 
@@ -258,8 +292,11 @@ def load_config(
         A second TOML file merged over the main one (any subset of the
         layout, plus ``[meta]``).
     overrides : mapping, optional
-        Nested dict merged last (command line); Python floats are taken as
-        the decimal text of their ``repr``.
+        Merged last (command line): nested dicts (``{"initial": {"pose": ...}}``)
+        or the dotted keys ``--set`` takes (``{"initial.pose": [[0.0, 0.01], ...]}``),
+        or both; Python floats are taken as the decimal text of their ``repr``.
+        ``overrides[LABELS_KEY]`` (``{"initial.pose": "--x0"}``) names the
+        command-line option of a value in the error messages.
 
     Returns
     -------
@@ -286,8 +323,11 @@ def load_config(
         tables = merge_tables(tables, read_toml(overlay), origins, str(overlay))
         sources.append(str(overlay))
     if overrides:
-        tables = merge_tables(tables, _normalize_override(overrides), origins, OVERRIDES_LABEL)
+        labels = overrides.get(LABELS_KEY) or {}
+        tables = merge_tables(tables, _normalize_override(dotted_to_nested(overrides)), origins, OVERRIDES_LABEL)
         sources.append(OVERRIDES_LABEL)
+        for dotted, option in labels.items():
+            origins[tuple(dotted.split("."))] = option
     cfg = build_config(
         tables,
         origins=origins,
@@ -309,6 +349,9 @@ def config_for_log(
     """The configuration a log is tracked with.
 
     The main file, merged with the log's overlay when one exists
-    (:func:`overlay_path_for`), then with the command-line ``overrides``.
+    (:func:`overlay_path_for`), then with the command-line ``overrides``:
+    the dotted keys ``--set`` accepts (``{"initial.pose": [[-0.01, 0.0],
+    [0.1, 0.11]], "tracker.kmax": 20}``) or nested dicts
+    (``{"initial": {"pose": ...}}``), as :func:`load_config` takes them.
     """
     return load_config(config_path, overlay=overlay_path_for(log_path), overrides=overrides)

@@ -18,7 +18,7 @@ from decimal import Decimal
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NoReturn
 
 from ampt_cli.config._reader import MISSING, Origins, Reader, enclose_interval, type_name
 from ampt_cli.config.plausible import implausible_values
@@ -35,6 +35,7 @@ from ampt_cli.config.schema import (
     UncertaintySettings,
 )
 from ampt_cli.interval.constants import enclose_decimal
+from ampt_cli.errors import ConfigError
 
 __all__ = [
     "Origins",
@@ -224,13 +225,36 @@ def _uncertainty(r: Reader, tables: Mapping, kind: str, layout: RobotLayout) -> 
     return UncertaintySettings(float(pct), force, window, moment)
 
 
-def _initial(r: Reader, tables: Mapping, layout: RobotLayout) -> InitialSettings:
+def _wrong_box_size(r: Reader, path: tuple[str, ...], kind: str, got: int) -> NoReturn:
+    """A start box of the wrong size: the option's or the file's one line (config/poses.py)."""
+    from ampt_cli.config.poses import POSE_NAMES, ROBOT_CONFIGS, ROBOT_NAMES, pairs_message, robot_fitting
+
+    where = r.label(path)
+    if where.startswith("--"):  # --x0, --v0: the options' own message
+        raise ConfigError(pairs_message(where, kind, got))
+    names = POSE_NAMES[kind]
+    other = robot_fitting(got, kind)
+    key = ".".join(path)
+    if other is not None and where != r.main_label:  # an overlay (the log's) made for another robot
+        raise ConfigError(
+            f"{where}: {key}: {got} intervals, the pose of the {ROBOT_NAMES[other]} ({', '.join(POSE_NAMES[other])}), "
+            f"but the configuration {r.main_label} is a {ROBOT_NAMES[kind]} ({', '.join(names)}): the log's start box "
+            f"fits another robot (expected --config {ROBOT_CONFIGS[other]} for a {ROBOT_NAMES[other]} log)")
+    hint = f"; {got} fit the {ROBOT_NAMES[other]}, configured by {ROBOT_CONFIGS[other]}" if other is not None else ""
+    raise ConfigError(f"{where}: {key}: got {got} intervals (expected {len(names)}, one per pose coordinate "
+                      f"{', '.join(names)} of the {ROBOT_NAMES[kind]}{hint})")
+
+
+def _initial(r: Reader, tables: Mapping, layout: RobotLayout, kind: str | None = None) -> InitialSettings:
     t = r.table(tables, ("initial",))
     boxes = {}
     for name, unit in (("pose", "m"), ("velocity", "m/s")):
         path = ("initial", name)
         what = f"[lo, hi] intervals ({unit}), one per pose coordinate"
-        rows = r.array(r.get(t, path), path, layout.pose_dim, what)
+        value = r.get(t, path)
+        if isinstance(value, list) and len(value) != layout.pose_dim and kind is not None:
+            _wrong_box_size(r, path, kind, len(value))
+        rows = r.array(value, path, layout.pose_dim, what)
         for i, row in enumerate(rows):
             # a bare number would be a point box: [0.08, 0.10] is one interval
             # written for the whole pose, not x = 0.08 and y = 0.10
@@ -425,7 +449,7 @@ def build_config(
         encoder=_encoder(r, tables, kind, layout),
         sampling=_sampling(r, tables),
         uncertainty=_uncertainty(r, tables, kind, layout),
-        initial=_initial(r, tables, layout),
+        initial=_initial(r, tables, layout, kind),
         tracker=_tracker(r, tables, layout),
         log=_log(r, tables, layout),
         baselines=_baselines(r, tables),

@@ -128,7 +128,10 @@ def _by_name(table: Table, wanted: Wanted, soft: bool) -> tuple[list[int], list[
             if soft:
                 return None
             if not hits:
-                raise LogError(f"{src}: column {name!r} not found ({key}); available: {_available(names)}")
+                from ampt_cli.config.poses import other_robot_hint  # a 3-RPR log with the DexTAR config, ...
+
+                raise LogError(f"{src}: column {name!r} not found ({key}); available: {_available(names)}"
+                               + other_robot_hint(names, wanted.names))
             raise LogError(f"{src}: column {name!r} appears {len(hits)} times ({key}): rename the duplicates")
         signal_idx.append(hits[0])
     return time_idx, signal_idx

@@ -27,11 +27,16 @@ from ..config.schema import EncoderSettings, LogSettings
 from ..errors import LogError
 from . import checks
 from . import csv_reader as _csv
-from .columns import select_columns, wanted_columns
+from .columns import _by_name, _positional, select_columns, wanted_columns
 from .logged_units import apply_logged_units
 from .units import _check_range, check_units, counts_to_si, joint_to_si, joint_unit, si_unit, unwrap_counts
 
-__all__ = ["Sample", "CsvLineReader", "convert_values"]
+__all__ = ["Sample", "CsvLineReader", "convert_values", "HeaderMismatch"]
+
+
+class HeaderMismatch(LogError):
+    """The stream's header block does not fit the configuration (a column missing, too few columns):
+    no later line can be read either, so the stream ends at once (``ampt stream``: one line, exit 2)."""
 
 
 @dataclass(frozen=True)
@@ -170,6 +175,13 @@ class CsvLineReader:
         """Read the header block with the batch reader; the first data row is its one row."""
         text = "\n".join(self._head) + "\n"
         table = _csv.read_csv_table(None, self.source, header=self.log.header, data=text.encode("utf-8"))
+        try:  # the header against the configuration's columns: a mismatch holds for every later line too
+            found = _by_name(table, self.wanted, table.soft_names) if table.names is not None else None
+            if found is None:
+                _positional(table, self.wanted)
+        except LogError as exc:
+            raise HeaderMismatch(f"{exc} (the header does not fit the configuration's [log] columns: "
+                                 "the stream ends)") from None
         sel = select_columns(table, self.wanted)
         self._delim = _csv._sniff(text)
         self._dc = self._delim == ";"

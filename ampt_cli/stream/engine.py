@@ -91,6 +91,10 @@ class OnlineTracker:
         self.window = int(cfg.uncertainty.torque_window)
         self.lookahead = max(2, self.window)  # samples after a step's end before it can be tracked
         self.history = max(3, self.window)  # samples before a step's start its domains need
+        from ampt_cli.config.poses import check_pairs
+
+        check_pairs(x0, "x0", cfg.robot.kind)  # the options' check (config/poses.py)
+        check_pairs(v0, "v0", cfg.robot.kind)
         self.x0 = _box(x0 if x0 is not None else cfg.initial.pose, "initial.pose", cfg.source)
         self.v0 = _box(v0 if v0 is not None else cfg.initial.velocity, "initial.velocity", cfg.source)
         self.name = name
@@ -121,6 +125,11 @@ class OnlineTracker:
         self.max_gap = int(getattr(cfg.sampling, "max_gap", 1))
         self.max_speed = float(getattr(cfg.log, "max_joint_speed", np.inf))
         self.gaps: list[tuple[int, int]] = []  # (global sample index, samples missing before it)
+        from ampt_cli.tracker.union_run import pose_names
+
+        self._names = pose_names(self.robot)
+        self._n_changes = 0  # mode changes already announced on a record
+        self._read: dict[int, float] = {}  # global sample index -> when it was read (perf_counter)
 
     @classmethod
     def from_config(cls, path, *, overrides: dict | None = None, **kwargs) -> "OnlineTracker":
@@ -162,21 +171,26 @@ class OnlineTracker:
         """The run has its verdict (it stopped, or :meth:`close` was called)."""
         return self._closed or bool(self._status[0] != 0)
 
-    def push(self, t: float, q: Sequence[float], tau: Sequence[float]) -> list[dict]:
+    def push(self, t: float, q: Sequence[float], tau: Sequence[float], read_at: float | None = None) -> list[dict]:
         """Add one sample (time s, joint angles rad, torques N·m); returns the rows of the steps it completed.
 
         A row has the columns of ``ampt track``'s ``steps`` table
-        (``report.STEP_COLUMNS``) and ``_boxes``, every box of the union.
+        (``report.STEP_COLUMNS``), ``_boxes`` (every box of the union) and the
+        keys of ``ampt stream``'s JSON lines (``stream.output.step_record``,
+        the one builder of both): ``pose``, ``velocity`` (the union's hull),
+        ``latency_ms`` (from ``read_at``, the ``time.perf_counter()`` at which
+        the sample that completed the step was read, default: this call) and,
+        on the step that certifies a mode change, ``mode_change``.
         Raises :class:`~ampt_cli.errors.InputError` for a sample that cannot
         follow the previous one (time not increasing, wrong number of values);
         the tracker is unchanged then, and the caller may go on with the next.
         """
-        self._append(t, q, tau)
+        self._append(t, q, tau, _time.perf_counter() if read_at is None else read_at)
         if self.finished or self._batch is None:
             return []
         return self._track_ready(end=False)
 
-    def _append(self, t, q, tau) -> None:
+    def _append(self, t, q, tau, read_at: float | None = None) -> None:
         """Check one sample and buffer it (the first one starts the run)."""
         if self._closed:
             raise InputError(f"{self.source}: the stream is closed")
@@ -201,12 +215,16 @@ class OnlineTracker:
         self._t[self._nb] = t
         self._q[self._nb] = q
         self._tau[self._nb] = tau
+        self._read[self.samples] = _time.perf_counter() if read_at is None else read_at
         self._nb += 1
         if self._batch is None and not self.finished:
             self._start()
 
-    def push_many(self, samples) -> tuple[list[dict], list[tuple[int, Exception]]]:
+    def push_many(self, samples, read_at: Sequence[float] | None = None) -> tuple[list[dict], list[tuple[int, Exception]]]:
         """Add several samples (``(t, q, tau)`` each) and track what they complete in one call.
+
+        ``read_at``: when each sample was read (``time.perf_counter()``; default: this call), for the rows'
+        ``latency_ms``.
 
         Returns the rows of the completed steps and, per sample that could
         not be taken, ``(its position in samples, the InputError)``; a
@@ -215,9 +233,10 @@ class OnlineTracker:
         """
         bad: list[tuple[int, Exception]] = []
         brk = None
+        now = _time.perf_counter()
         for i, (t, q, tau) in enumerate(samples):
             try:
-                self._append(t, q, tau)
+                self._append(t, q, tau, now if read_at is None else read_at[i])
             except StreamFatal:
                 raise
             except StreamBreak as exc:
@@ -349,9 +368,28 @@ class OnlineTracker:
         self._trim()
         self.seconds += _time.perf_counter() - start
         rows, self._new = self._new, []
+        self._records(rows)
         if self.keep_rows:
             self.rows.extend(rows)
         return rows
+
+    def _records(self, rows: list[dict]) -> None:
+        """The JSON-line keys of each row (``stream.output.step_record``): hull, latency, mode change."""
+        from ampt_cli.stream.output import step_record
+
+        mc = self.outcome.mode_changes
+        n = self.samples
+        now = _time.perf_counter()
+        for row in rows:
+            change = None
+            if len(mc) > self._n_changes and row["step"] >= mc[self._n_changes]["step"]:  # certified on this step
+                change = dict(mc[self._n_changes])
+                self._n_changes += 1
+            done_by = min(row["step"] + self.lookahead, n - 1)  # the sample that completed the step
+            read = self._read.get(done_by, now)
+            step_record(row, self._names, (now - read) * 1e3, change)
+        for i in [i for i in self._read if i < self._next]:  # no later step is completed by these
+            del self._read[i]
 
     def _gap_domains(self, out, g0, nb, last, near) -> None:
         """The numpy domains with the gap widening (``joints.gaps``), for a block that a gap touches."""

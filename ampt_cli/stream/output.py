@@ -1,6 +1,6 @@
 """What ``ampt stream`` writes: JSON Lines, a live view on a terminal, and the ``--on-change`` command.
 
-One JSON object per tracked step (:func:`step_object`) and a last one with
+One JSON object per tracked step (:func:`step_object` of the record :func:`step_record` builds) and a last one with
 ``"final": true`` holding the keys of ``summary.json``.  A mode change is
 announced on the step that certifies it (``mode_change``) and, with
 ``--on-change CMD``, by running ``CMD`` in the background with the new mode in
@@ -16,23 +16,38 @@ import subprocess
 import sys
 from typing import IO, Any
 
-__all__ = ["step_object", "JsonLines", "OnChange", "LiveView"]
+__all__ = ["JSON_KEYS", "step_record", "step_object", "JsonLines", "OnChange", "LiveView"]
 
 
-def step_object(row: dict, names: tuple[str, ...], latency_ms: float, change: dict | None) -> dict[str, Any]:
-    """The JSON object of one step: the union's hull, its mode and size, the latency."""
-    out = {
-        "step": row["step"],
-        "time": row["time"],
-        "mode": row["mode"],
-        "pose": {"lo": [row[f"{n}_lo"] for n in names], "hi": [row[f"{n}_hi"] for n in names]},
-        "velocity": {"lo": [row[f"v{n}_lo"] for n in names], "hi": [row[f"v{n}_hi"] for n in names]},
-        "boxes": row["boxes"],
-        "refuted": row["refuted"],
-        "latency_ms": latency_ms,
-    }
+JSON_KEYS = ("step", "time", "mode", "pose", "velocity", "boxes", "refuted", "latency_ms", "mode_change")
+"""The keys of a step's JSON line, in order (``mode_change`` only on the step that certifies a change)."""
+
+
+def step_record(row: dict, names: tuple[str, ...], latency_ms: float, change: dict | None) -> dict:
+    """Give one step's row the keys of its JSON line (in place; returns it): the one record builder.
+
+    ``OnlineTracker.push`` returns these rows and ``ampt stream`` writes their
+    :func:`step_object`, so the library and the CLI see the same record:
+    the union's hull as ``pose`` / ``velocity`` (lo, hi lists in the pose
+    order), ``latency_ms`` and, on the step that certifies a mode change,
+    ``mode_change``, besides the columns of the steps table.
+    """
+    row["pose"] = {"lo": [row[f"{n}_lo"] for n in names], "hi": [row[f"{n}_hi"] for n in names]}
+    row["velocity"] = {"lo": [row[f"v{n}_lo"] for n in names], "hi": [row[f"v{n}_hi"] for n in names]}
+    row["latency_ms"] = latency_ms
     if change is not None:
-        out["mode_change"] = change
+        row["mode_change"] = change
+    return row
+
+
+def step_object(row: dict, names: tuple[str, ...] | None = None, latency_ms: float | None = None,
+                change: dict | None = None) -> dict[str, Any]:
+    """The JSON line of one step: the :data:`JSON_KEYS` of its record (:func:`step_record`)."""
+    if "pose" not in row:  # a bare steps-table row
+        row = step_record(dict(row), names or (), 0.0 if latency_ms is None else latency_ms, change)
+    out = {k: row[k] for k in JSON_KEYS if k in row}
+    if latency_ms is not None:
+        out["latency_ms"] = latency_ms
     return out
 
 

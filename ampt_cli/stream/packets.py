@@ -21,7 +21,11 @@ import numpy as np
 from ampt_cli.errors import InputError
 from ampt_cli.io.csv_stream import Sample, _Unwrap, convert_values
 
-__all__ = ["PacketLayout"]
+__all__ = ["PacketLayout", "QuietSkip"]
+
+
+class QuietSkip(InputError):
+    """A datagram skipped without a line of its own (the same fault as one already reported): counted."""
 
 
 @dataclass
@@ -45,6 +49,7 @@ class PacketLayout:
         self._labels = tuple(names[1:])
         self._unwrap = _Unwrap()
         self.packets = 0
+        self.wrong_size = 0  # datagrams of another size: the first reported, all counted
 
     @classmethod
     def from_config(cls, cfg, source: str = "udp") -> "PacketLayout":
@@ -65,8 +70,12 @@ class PacketLayout:
         """The sample of one datagram; :class:`InputError` (one line) for a malformed one."""
         self.packets += 1
         if len(data) != self._struct.size:
+            self.wrong_size += 1
+            if self.wrong_size > 1:
+                raise QuietSkip(f"{self.source}: packet {self.packets}: {len(data)} bytes")
             raise InputError(f"{self.source}: packet {self.packets}: {len(data)} bytes (expected {self._struct.size}: "
-                             f"{len(self.fields)} {self.value_type} values, {', '.join(self.fields)}); packet skipped")
+                             f"{len(self.fields)} {self.value_type} values, {', '.join(self.fields)}){self._type_hint(len(data))}; "
+                             "packet skipped (later packets of a wrong size are counted, not reported)")
         values = self._struct.unpack(data)
         picked = [values[i] for i in self._pick]
         if not all(np.isfinite(v) for v in picked):
@@ -74,6 +83,18 @@ class PacketLayout:
         t, joints, torques = picked[0], picked[1:1 + self._nj], picked[1 + self._nj:]
         return convert_values(t, list(joints), list(torques), None, 0, tuple(range(1, len(picked))), self._labels,
                               self.log.time, self.log, self.encoder, self.source, self.packets, self._unwrap)
+
+    def _type_hint(self, size: int) -> str:
+        """The other value type, when the datagram has its size (Simulink's "single" is float32)."""
+        for other, width in (("float32", 4), ("float64", 8)):
+            if other != self.value_type and size == width * len(self.fields):
+                return f"; {size} bytes is {len(self.fields)} {other} values: set [stream] value_type = \"{other}\""
+        return ""
+
+    def wrong_size_summary(self) -> str:
+        """The count at the end of the stream: ``udp ...: 512 packets of a wrong size skipped in all``."""
+        return (f"{self.source}: {self.wrong_size} of {self.packets} packets had a wrong size "
+                f"(expected {self._struct.size} bytes) and were skipped")
 
     def encode(self, t: float, values_by_name: dict[str, float]) -> bytes:
         """A datagram (for tests and benchmarks): the ``fields`` values packed."""

@@ -21,6 +21,8 @@ from pathlib import Path
 from typing import Callable
 
 from ampt_cli.errors import AmptError, InputError
+from ampt_cli.io.csv_stream import HeaderMismatch
+from ampt_cli.stream.packets import QuietSkip
 from ampt_cli.stream.engine import OnlineTracker, StreamBreak
 from ampt_cli.stream.output import OnChange, step_object
 
@@ -75,7 +77,8 @@ def run_stream(
     tracker = OnlineTracker(cfg, x0=x0, v0=v0, tau_percent=tau_percent, name=Path(source).stem or "stream",
                             source=source, keep_boxes=out_dir is not None)
     names = pose_names(tracker.robot)
-    parse = PacketLayout.from_config(cfg, source).decode if packets else CsvLineReader(cfg.log, cfg.encoder, source).feed
+    layout = PacketLayout.from_config(cfg, source) if packets else None
+    parse = layout.decode if packets else CsvLineReader(cfg.log, cfg.encoder, source).feed
     changes = OnChange(on_change)
     reports: list[str] = []
     files: dict[str, str] = {}
@@ -97,39 +100,14 @@ def run_stream(
     tracker.warm_up()  # before the source opens (a UDP port is bound by the first read)
     ready()
     old = signal.signal(signal.SIGTERM, _terminate) if _main_thread() else None
-    n_changes = 0
     exc_info = (None, None, None)
     try:
         for arrival, batch in items:
-            samples = []
-            for item in batch:
-                try:
-                    got = parse(item)
-                except AmptError as exc:
-                    say(str(exc))
-                    continue
-                samples += got if isinstance(got, list) else [got]
-            if not samples:
-                continue
             broken = None
-            try:
-                rows, bad = tracker.push_many([(s.time, s.q, s.tau) for s in samples])
-            except StreamBreak as exc:
-                rows, bad, broken = exc.rows, exc.bad, exc
-            for _, exc in bad:
-                say(str(exc))
-            for row in rows:
-                change = None
-                mc = tracker.outcome.mode_changes
-                if len(mc) > n_changes and row["step"] >= mc[n_changes]["step"]:  # certified on this step
-                    change = dict(mc[n_changes])
-                    n_changes += 1
-                    changes(change, row["step"])
-                if writer is not None:
-                    writer.add([row])
-                obj = step_object(row, names, 0.0, change)
-                obj["latency_ms"] = (time.perf_counter() - arrival) * 1e3
-                emit(obj)
+            for start in range(0, len(batch), CHUNK):
+                broken = _track_items(batch[start:start + CHUNK], parse, say, tracker, changes, writer, emit)
+                if broken is not None or tracker.finished:
+                    break
             if broken is not None:
                 say(str(broken))
                 raise _End
@@ -145,6 +123,8 @@ def run_stream(
             signal.signal(signal.SIGTERM, old)
         if writer is not None and exc_info[0] is not None:
             writer.__exit__(*exc_info)  # nothing half-written: the temporary files are removed
+    if layout is not None and layout.wrong_size > 1:  # the first was reported; the others only counted
+        say(layout.wrong_size_summary())
     if tracker.samples == 0:
         raise InputError(f"{source}: no sample received (expected CSV lines with a header, or datagrams)")
     summary = tracker.close()
@@ -160,6 +140,49 @@ def run_stream(
     summary["files"] = files
     changes.reap()
     return StreamResult(summary, files, reports)
+
+
+CHUNK = 32
+"""Samples tracked per kernel call at most: a block of lines read at once (``cat log | ampt stream``)
+is tracked in slices, so that a step's latency is not the time of the whole block (queueing)."""
+
+
+def _track_items(items, parse, say, tracker, changes, writer, emit):
+    """Decode ``items``, track the samples, announce and emit the steps; returns the StreamBreak, if any."""
+    samples, read_at = [], []
+    for item in items:
+        try:
+            got = parse(item)
+        except HeaderMismatch:
+            raise  # no later line fits either: the stream ends at once (exit 2)
+        except QuietSkip:
+            continue  # counted by the decoder, reported once
+        except AmptError as exc:
+            say(str(exc))
+            continue
+        got = got if isinstance(got, list) else [got]
+        now = time.perf_counter()  # the moment the sample is read: its line or datagram decoded
+        samples += got
+        read_at += [now] * len(got)
+    if not samples:
+        return None
+    broken = None
+    try:
+        rows, bad = tracker.push_many([(s.time, s.q, s.tau) for s in samples], read_at=read_at)
+    except StreamBreak as exc:
+        rows, bad, broken = exc.rows, exc.bad, exc
+    made = time.perf_counter()
+    for _, exc in bad:
+        say(str(exc))
+    for row in rows:  # records of the engine (stream/output.step_record): the JSON line's keys included
+        if "mode_change" in row:
+            changes(row["mode_change"], row["step"])
+        if writer is not None:
+            writer.add([row])
+        obj = step_object(row)
+        obj["latency_ms"] = row["latency_ms"] + (time.perf_counter() - made) * 1e3  # until it is written
+        emit(obj)
+    return broken
 
 
 class _End(Exception):
