@@ -43,6 +43,7 @@ through the standard :mod:`csv` module and
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import os
 import re
@@ -53,7 +54,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import LogError
-from .table import Column, Table, parse_cells
+from .table import Column, Table, describe_text, parse_cells
 
 __all__ = ["read_csv_table"]
 
@@ -244,10 +245,32 @@ def read_csv_table(
     """
     raw = data if data is not None else Path(path).read_bytes()  # type: ignore[arg-type]
     text = _decode(raw, source, utf16)
+    text, notes = _drop_cut_line(text, source)
     delimiter = _sniff(text)
     decimal_comma = delimiter == ";"
     fast = _fast_table(text, source, delimiter, decimal_comma, header)
-    return fast if fast is not None else _exact_table(text, source, delimiter, decimal_comma, header)
+    table = fast if fast is not None else _exact_table(text, source, delimiter, decimal_comma, header)
+    return dataclasses.replace(table, notes=notes) if notes else table
+
+
+def _drop_cut_line(text: str, source: str) -> tuple[str, tuple[str, ...]]:
+    """Drop a last line without its line break when the file's other lines have one.
+
+    A writer that stopped mid-line (a full disk, a killed logger, a copy cut
+    short) leaves ``...,0.0724`` for ``0.072447070``: a number cut off is not
+    data, and nothing in the line says where it was cut, so the line is
+    dropped with a warning naming the file and the row (docs/log-formats.md).
+    A file of one line, or whose lines all lack the break, is left alone.
+    """
+    if not text or text.endswith(("\n", "\r")) or not _LINE_BREAK.search(text):
+        return text, ()
+    lines = _LINE_BREAK.split(text)
+    if not lines[-1].strip(" \t,;"):
+        return text, ()
+    cut = len(text) - len(lines[-1])
+    note = (f"{source}: row {len(lines)}: the last line has no line break ({describe_text(lines[-1])}): "
+            "cut off mid-write? dropped, not tracked")
+    return text[:cut], (note,)
 
 
 def _exact_table(text: str, source: str, delimiter: str, decimal_comma: bool, header: bool = True) -> Table:

@@ -154,6 +154,11 @@ class CsvLineReader:
 
     def feed(self, line: str) -> list[Sample]:
         self._line += 1
+        if self._line > 1 and not line.endswith(("\n", "\r")) and line.strip(" \t,;"):
+            # the sources give every line with its break but a last one cut off (end of input, or --follow
+            # stopped mid-write): a number cut off is not data (docs/log-formats.md), as in a file
+            raise LogError(f"{self.source}: row {self._line}: the last line has no line break "
+                           f"({line[:40]!r}): cut off mid-write? dropped, not tracked")
         line = line.rstrip("\r\n")
         if not self._ready:
             self._head.append(line)

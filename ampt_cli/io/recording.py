@@ -199,6 +199,14 @@ def read_recording(
     if gap_line is not None:
         warnings.append(gap_line)
     warnings += checks.saturation_warnings(tau, wanted.torques, tau_max, log.joint_kind)
+    if table.notes:  # a cut-off last line, dropped: said on stderr too (every verb)
+        import warnings as _warnings
+
+        from ..errors import AmptWarning
+
+        for note in table.notes:
+            _warnings.warn(note, AmptWarning, stacklevel=2)
+        warnings = [*table.notes, *warnings]
     n = t.size
     return Recording(
         path=os.fsdecode(os.fspath(path)),

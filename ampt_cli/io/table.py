@@ -78,6 +78,7 @@ class Table:
     unit: str = "columns"
     soft_names: bool = False
     units: tuple[str, ...] | None = None
+    notes: tuple[str, ...] = ()  # what the reader dropped (a cut-off last line): warnings of the recording
 
 
 def describe_text(text: str, limit: int = 40) -> str:
