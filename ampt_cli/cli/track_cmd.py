@@ -9,7 +9,9 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
+from rich.text import Text
 
+from ampt_cli.cli.hints import both_modes_remain, next_steps
 from ampt_cli.cli.options import (
     CONFIG_OPTION, DPI_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, TAU_OPTION, V0_OPTION, VAR_OPTION, X0_OPTION,
     parse_box, run_cli, tracking_overrides,
@@ -101,8 +103,17 @@ def _print_summary(s: dict, files: dict) -> None:
     changes = ", ".join(f"{c['from']:+d}->{c['to']:+d} at {c['time']:.3f} s" for c in s["mode_changes"]) or "none"
     t.add_row("mode changes", changes)
     t.add_row("undecided steps", str(s["undecided_steps"]))
-    t.add_row("largest pose box", f"{s['max_pose_width'] * 1000:.2f} mm (hull of the union)")
-    t.add_row("final pose box", f"{s['final_pose_width'] * 1000:.2f} mm (hull of the union)")
+    both = both_modes_remain(s)
+    if both:  # the headline: each mode's box; the hull of both spans the two sides of the locus
+        t.add_row("pose box per mode", _branches_line(s))
+        t.add_row("hull of both", f"{s['final_pose_width'] * 1000:.2f} mm at the end, largest "
+                  f"{s['max_pose_width'] * 1000:.2f} mm (spans the two modes)")
+    else:
+        t.add_row("largest pose box", f"{s['max_pose_width'] * 1000:.2f} mm (hull of the union)")
+        t.add_row("final pose box", f"{s['final_pose_width'] * 1000:.2f} mm (hull of the union)")
+    limit = s.get("limit")
+    if isinstance(limit, dict) and limit.get("text"):
+        t.add_row("limit", Text(str(limit["text"])))
     jt = ", ".join(f"{p:.1f}" for p in s["joint_accel_torque_percent"])
     if "eps_tau_N" in s:  # prismatic actuators
         t.add_row("force bound", f"{s['tau_percent']:g} % of f_max (+ {jt} % from m_a·εq̈, joint-acceleration error)")
@@ -111,16 +122,24 @@ def _print_summary(s: dict, files: dict) -> None:
     moment = f", moment {s['platform_moment']:g} N·m" if "platform_moment" in s else ""
     t.add_row("platform force", f"{s['platform_force']:g} N{moment}")
     t.add_row("boxes", _boxes_line(s))
-    if s.get("verdict") != "success" and len({b["mode"] for b in s.get("branches", [])} & {1, -1}) == 2:
-        t.add_row("branches", ", ".join(
-            f"{b['mode']:+d}: {b['boxes']} box(es), {b['pose_width'] * 1000:.2f} mm" for b in s["branches"]
-        ))
+    hint = next_steps(s, s.get("log") or "LOG")
+    if hint is not None:
+        t.add_row("try next", Text(hint))
     t.add_row("steps", f"{s['timing']['steps']} in {s['timing']['seconds']:.2f} s")
     for w in s["warnings"]:
-        t.add_row("warning", w)
+        t.add_row("warning", Text(w))
     t.add_row("config", s["config"])  # which file: --config, ./configs/dextar.toml or the shipped copy
     t.add_row("files", ", ".join(files.values()))
     out.print(t)
+
+
+def _branches_line(s: dict) -> str:
+    """Each mode's boxes and width: ``+1: 2.73 mm (1 box), -1: 2.53 mm (1 box), undecided: ...``."""
+    parts = []
+    for b in s.get("branches", []):
+        n = b["boxes"]
+        parts.append(f"{_mode(b['mode'])}: {b['pose_width'] * 1000:.2f} mm ({n} box{'es' if n != 1 else ''})")
+    return ", ".join(parts)
 
 
 def _boxes_line(s: dict) -> str:
