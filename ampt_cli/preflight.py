@@ -78,7 +78,8 @@ def check_assemblable(cfg: Config, robot: Any, x_box: Interval, x_label: str | N
         return
     if not bool(inside(x_box, params)):
         box = ", ".join(f"[{lo:g}, {hi:g}]" for lo, hi in zip(x_box.lo, x_box.hi))
-        where = x_label if x_label is not None else f"{cfg.origin('initial', 'pose')}: initial.pose"
+        origin = cfg.origin("initial", "pose")  # a file, or the option that gave it (--x0)
+        where = x_label if x_label is not None else origin if origin.startswith("--") else f"{origin}: initial.pose"
         raise ConfigError(
             f"{where}: the box {box} m is out of reach of a leg for every "
             "geometry of robot.geometry (expected a pose box the robot can reach, around its start pose)"

@@ -114,3 +114,147 @@ def test_the_start_box_reaches_the_configuration_of_calibrate(monkeypatch):
     cfg = config_for_log(RPR3, RPR3_LOG, over)
     assert [round(lo, 4) for lo, _ in cfg.initial.pose] == [-0.0031, 0.0028, -0.84]
     assert cfg.origin("initial", "pose") == "--x0"
+
+
+# --- 2. a stream that does not fit the configuration ends at once; wrong-size datagrams are counted ----------
+def test_a_header_that_does_not_fit_the_config_ends_the_stream_at_once():
+    r = runner.invoke(app, ["stream", "-c", RPR3], input=CROSS.read_text())
+    assert r.exit_code == 2, r.output
+    lines = [ln for ln in r.stderr.splitlines() if not ln.startswith("ready:")]
+    assert len(lines) == 1, r.stderr  # not one "skipped:" line per sample
+    assert lines[0].startswith("error: <stdin>: column 'rho1' not found"), lines[0]
+    assert "the stream ends" in lines[0]
+    assert "configs/dextar.toml" in lines[0]  # the columns of a five-bar log
+
+
+def test_a_datagram_of_the_wrong_size_is_reported_once_then_counted():
+    from ampt_cli.config import load_config
+    from ampt_cli.errors import InputError
+    from ampt_cli.stream.run import run_stream
+
+    cfg = load_config(DEXTAR)
+    reports: list[str] = []
+    float32 = bytes(4 * 5)  # time, q1, q2, tau1, tau2 as float32: 20 bytes where 40 are expected
+    items = [(time.perf_counter(), [float32] * 50)]
+    with pytest.raises(InputError, match="no sample received"):
+        run_stream(cfg, items, packets=True, source="udp 127.0.0.1:9", report=reports.append)
+    assert len(reports) == 2, reports
+    assert "packet 1: 20 bytes" in reports[0] and '[stream] value_type = "float32"' in reports[0]
+    assert "50 of 50 packets had a wrong size" in reports[1]
+
+
+# --- 3. a last line cut mid-number is dropped with a warning naming file and row ----------------------------
+def _cut_copy(tmp_path: Path) -> Path:
+    text = CROSS.read_text()
+    assert text.endswith("\n")
+    cut = tmp_path / CROSS.name
+    cut.write_text(text[:-9])  # ...,0.0605 of a longer number, no line break
+    (tmp_path / CROSS.with_suffix(".toml").name).write_text(CROSS.with_suffix(".toml").read_text())
+    return cut
+
+
+def test_a_cut_off_last_line_is_dropped_with_a_warning(tmp_path):
+    from ampt_cli.config import config_for_log
+    from ampt_cli.io import read_recording
+
+    cut = _cut_copy(tmp_path)
+    cfg = config_for_log(DEXTAR, CROSS)
+    whole = read_recording(CROSS, cfg.log, cfg.sampling, cfg.encoder)
+    n_lines = len(CROSS.read_text().splitlines())
+    with pytest.warns(Warning, match=rf"row {n_lines}: the last line has no line break"):
+        rec = read_recording(cut, cfg.log, cfg.sampling, cfg.encoder)
+    assert len(rec.time) == len(whole.time) - 1
+    assert any(f"{cut}: row {n_lines}" in w and "dropped" in w for w in rec.warnings)
+
+
+def test_track_says_so_on_stderr(tmp_path):
+    cut = _cut_copy(tmp_path)
+    r = runner.invoke(app, ["track", str(cut), "-c", DEXTAR, "--out", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    assert any(ln.startswith("warning: ") and "no line break" in ln for ln in r.stderr.splitlines()), r.stderr
+
+
+def test_a_stream_drops_a_last_line_without_its_break():
+    from ampt_cli.config import config_for_log
+    from ampt_cli.io.csv_stream import CsvLineReader
+    from ampt_cli.errors import LogError
+
+    cfg = config_for_log(DEXTAR, CROSS)
+    reader = CsvLineReader(cfg.log, cfg.encoder, "<stdin>")
+    lines = CROSS.read_text().splitlines(keepends=True)
+    for line in lines[:-1]:
+        reader.feed(line)
+    with pytest.raises(LogError, match=rf"row {len(lines)}: the last line has no line break"):
+        reader.feed(lines[-1][:-5])
+
+
+# --- 6. the library API: --set's dotted keys, one record shape for push() and the JSON lines ----------------
+def test_config_for_log_takes_the_dotted_keys_of_set():
+    from ampt_cli.config import config_for_log
+
+    pose = [[-0.001, 0.001], [0.107, 0.113]]
+    cfg = config_for_log(DEXTAR, CROSS, {"initial.pose": pose, "tracker": {"kmax": 7}})
+    assert [tuple(round(v, 6) for v in b) for b in cfg.initial.pose] == [(-0.001, 0.001), (0.107, 0.113)]
+    assert cfg.tracker.kmax == 7
+    assert "dotted" in (config_for_log.__doc__ or "") and "initial.pose" in config_for_log.__doc__
+
+
+def test_push_rows_carry_the_keys_of_the_json_lines():
+    from ampt_cli.config import config_for_log
+    from ampt_cli.io import read_recording
+    from ampt_cli.stream import OnlineTracker
+    from ampt_cli.stream.output import JSON_KEYS, step_object
+
+    cfg = config_for_log(DEXTAR, CROSS)
+    rec = read_recording(CROSS, cfg.log, cfg.sampling, cfg.encoder)
+    tracker = OnlineTracker(cfg, tau_percent=10)
+    rows = [row for t, q, tau in zip(rec.time, rec.q, rec.tau) for row in tracker.push(t, q, tau)]
+    summary = tracker.close()
+    changes = [row["mode_change"] for row in rows if "mode_change" in row]
+    assert changes == summary["mode_changes"] and len(changes) == 1
+    for row in rows:
+        assert set(JSON_KEYS) - {"mode_change"} <= set(row)
+        assert set(step_object(row)) == set(JSON_KEYS) & set(row)
+
+
+# --- 4. "diverged" with both modes: each mode's width as the headline, and what to try next ---------------
+@pytest.fixture(scope="module")
+def bounce_summary(tmp_path_factory) -> dict:
+    out = tmp_path_factory.mktemp("bounce")
+    r = runner.invoke(app, ["track", str(BOUNCE), "-c", DEXTAR, "--out", str(out), "--json"])
+    assert r.exit_code == 3, r.output
+    return json.loads(r.stdout)
+
+
+def _table(summary: dict, capsys) -> str:
+    from ampt_cli.cli.track_cmd import _print_summary
+
+    _print_summary(summary, summary.get("files", {}))
+    return " ".join(capsys.readouterr().out.replace("│", " ").split())
+
+
+def test_both_modes_remaining_shows_each_mode_and_the_next_step(bounce_summary, capsys):
+    assert bounce_summary["reason"].startswith("both assembly modes remain consistent")
+    text = _table(bounce_summary, capsys)
+    widths = {b["mode"]: b["pose_width"] * 1000 for b in bounce_summary["branches"]}
+    assert f"pose box per mode +1: {widths[1]:.2f} mm" in text
+    assert f"-1: {widths[-1]:.2f} mm" in text
+    assert "largest pose box" not in text  # the hull is no longer the headline
+    assert f"ampt calibrate {bounce_summary['log']}" in text and "lower --tau" in text
+
+
+def test_the_tracker_s_limit_is_shown_and_chooses_the_hint(bounce_summary, capsys):
+    limit = {"kind": "undecidable", "standoff_mm": 0.4, "separable_mm": 1.2,
+             "text": "the turn-back comes 0.4 mm from the locus [x]"}
+    text = _table({**bounce_summary, "limit": limit}, capsys)
+    assert "limit the turn-back comes 0.4 mm from the locus [x]" in text
+    assert "no sound method can tell a crossing from a turn-back" in text
+    assert "tighter geometry intervals ([robot.geometry]) or a finer encoder would" in text
+    generic = _table({**bounce_summary, "limit": {**limit, "kind": "unknown"}}, capsys)
+    assert "ampt calibrate" in generic and "no sound method" not in generic
+
+
+def test_the_readme_defines_diverged_as_the_table_uses_it():
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert ("no certificate: the boxes grew too wide, a step could not be proved, or both modes remain consistent"
+            in readme)

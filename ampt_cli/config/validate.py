@@ -18,7 +18,7 @@ from decimal import Decimal
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, NoReturn
+from typing import Any
 
 from ampt_cli.config._reader import MISSING, Origins, Reader, enclose_interval, type_name
 from ampt_cli.config.plausible import implausible_values
@@ -225,8 +225,9 @@ def _uncertainty(r: Reader, tables: Mapping, kind: str, layout: RobotLayout) -> 
     return UncertaintySettings(float(pct), force, window, moment)
 
 
-def _wrong_box_size(r: Reader, path: tuple[str, ...], kind: str, got: int) -> NoReturn:
-    """A start box of the wrong size: the option's or the file's one line (config/poses.py)."""
+def _wrong_box_size(r: Reader, path: tuple[str, ...], kind: str, got: int) -> None:
+    """A start box of the wrong size from an option, or from an overlay made for the other robot: their own
+    line (config/poses.py); otherwise the generic array message follows."""
     from ampt_cli.config.poses import POSE_NAMES, ROBOT_CONFIGS, ROBOT_NAMES, pairs_message, robot_fitting
 
     where = r.label(path)
@@ -235,14 +236,11 @@ def _wrong_box_size(r: Reader, path: tuple[str, ...], kind: str, got: int) -> No
     names = POSE_NAMES[kind]
     other = robot_fitting(got, kind)
     key = ".".join(path)
-    if other is not None and where != r.main_label:  # an overlay (the log's) made for another robot
+    if other is not None and where not in (r.main_label, "command line"):  # an overlay made for another robot
         raise ConfigError(
             f"{where}: {key}: {got} intervals, the pose of the {ROBOT_NAMES[other]} ({', '.join(POSE_NAMES[other])}), "
             f"but the configuration {r.main_label} is a {ROBOT_NAMES[kind]} ({', '.join(names)}): the log's start box "
             f"fits another robot (expected --config {ROBOT_CONFIGS[other]} for a {ROBOT_NAMES[other]} log)")
-    hint = f"; {got} fit the {ROBOT_NAMES[other]}, configured by {ROBOT_CONFIGS[other]}" if other is not None else ""
-    raise ConfigError(f"{where}: {key}: got {got} intervals (expected {len(names)}, one per pose coordinate "
-                      f"{', '.join(names)} of the {ROBOT_NAMES[kind]}{hint})")
 
 
 def _initial(r: Reader, tables: Mapping, layout: RobotLayout, kind: str | None = None) -> InitialSettings:
