@@ -173,6 +173,8 @@ def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds:
 
 def need_log_file(log: Path) -> None:
     """A one-line error unless ``log`` is an existing file."""
+    if log.is_dir():
+        raise InputError(f"{log}: is a folder, expected a recording file (.csv, .parquet, .mat)")
     if not log.is_file():  # before the reader, whose open() would raise a bare OSError
         raise InputError(f"{log}: no such recording file")
 

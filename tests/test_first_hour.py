@@ -258,3 +258,58 @@ def test_the_readme_defines_diverged_as_the_table_uses_it():
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert ("no certificate: the boxes grew too wide, a step could not be proved, or both modes remain consistent"
             in readme)
+
+
+# --- 7. help and argument checks ----------------------------------------------------------------------------
+def _verbs() -> list[list[str]]:
+    import click
+
+    from typer.main import get_command
+
+    root = get_command(app)
+    out = []
+    for name, cmd in root.commands.items():
+        if isinstance(cmd, click.Group):
+            out += [[name, sub] for sub in cmd.commands]
+        else:
+            out.append([name])
+    return out
+
+
+@pytest.mark.parametrize("verb", _verbs(), ids=" ".join)
+def test_flags_show_no_bool_placeholder(verb):
+    text = _help(*verb)
+    assert "<bool>" not in text, text
+    assert "--help" in text
+
+
+def test_flags_still_refuse_a_value():
+    r = runner.invoke(app, ["track", str(CROSS), "--plot", "true"])
+    assert r.exit_code == 2  # "true" is taken as a second LOG: the flag takes no value, as its help now shows
+
+
+def test_short_version_flag():
+    from ampt_cli import __version__
+
+    r = runner.invoke(app, ["-V"])
+    assert r.exit_code == 0 and r.stdout.strip() == f"ampt {__version__}"
+
+
+@pytest.mark.parametrize("value", ["200", "1e9"])
+def test_an_implausible_tau_warns_once(tmp_path, value):
+    log = ROOT / "sample_logs" / "inside_v0779.csv"
+    r = runner.invoke(app, ["track", str(log), "-c", DEXTAR, "--tau", value, "--out", str(tmp_path / "o")])
+    assert r.exit_code in (0, 3, 4), r.output
+    warned = [ln for ln in r.stderr.splitlines() if ln.startswith("warning: --tau")]
+    assert len(warned) == 1, r.stderr
+    assert "more than the torque itself" in warned[0]
+
+
+def test_a_plausible_tau_does_not_warn(tmp_path):
+    r = runner.invoke(app, ["track", str(CROSS), "-c", DEXTAR, "--tau", "30", "--x0", "0,1"])
+    assert "warning" not in r.stderr
+
+
+def test_a_folder_given_as_a_log(tmp_path):
+    r = runner.invoke(app, ["track", str(tmp_path)])
+    _one_error(r, f"{tmp_path}: is a folder, expected a recording file (.csv, .parquet, .mat)")

@@ -59,7 +59,7 @@ def _print(data: dict) -> None:
 
 
 def calibrate(
-    log: Path = typer.Argument(..., help="Recording: CSV, Parquet or MAT."),
+    log: Path = typer.Argument(..., metavar="LOG", help="Recording: CSV, Parquet or MAT."),
     config: Path = CONFIG_OPTION,
     tolerance: float = typer.Option(DEFAULT_TOLERANCE, "--tolerance", help="Width of the final brackets, in % of tau_max."),
     range_: str = typer.Option(f"{DEFAULT_RANGE[0]:g},{DEFAULT_RANGE[1]:g}", "--range", metavar="LO,HI", help="ετ range scanned (% of tau_max)."),

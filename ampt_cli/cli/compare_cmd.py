@@ -92,7 +92,7 @@ _PLOT_HELP = "Write compare.png (or .pdf, .svg: --plot-format): the four pose tr
 
 
 def compare(
-    log: Path = typer.Argument(..., help=_LOG_HELP),
+    log: Path = typer.Argument(..., metavar="LOG", help=_LOG_HELP),
     config: Path = CONFIG_OPTION,
     vmax: Optional[str] = typer.Option(None, "--vmax", metavar="M/S", help=_VMAX_HELP),
     amax: Optional[str] = typer.Option(None, "--amax", metavar="M/S2", help=_AMAX_HELP),

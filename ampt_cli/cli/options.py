@@ -49,6 +49,19 @@ __all__ = [
     "TAU_PLAUSIBLE",
 ]
 
+# A flag takes no value: typer 0.2x shows its type as a "<bool>" placeholder, which reads as if
+# `--plot true` were accepted (click refuses it).  Flags show no placeholder (every verb, --help too).
+from typer.core import TyperOption as _TyperOption  # noqa: E402
+
+_display_type_rich = _TyperOption.display_type_rich
+
+
+def _no_placeholder_for_flags(self: Any, ctx: Any) -> str | None:
+    return None if getattr(self, "is_flag", False) and self.metavar is None else _display_type_rich(self, ctx)
+
+
+_TyperOption.display_type_rich = _no_placeholder_for_flags  # type: ignore[method-assign]
+
 EXIT_USER_ERROR = 2  # an AmptError: bad input the user can fix
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, the shell convention
 
@@ -207,11 +220,11 @@ def _tau_callback(value: float | None) -> float | None:
 
 X0_OPTION = typer.Option(
     None, "--x0", metavar="LO,HI,...",
-    help=f"Initial pose box, {PAIRS_HELP} (m, rad); default [initial] pose of the config or the log's overlay.",
+    help=f"Initial pose box, {PAIRS_HELP} (m, rad); default \\[initial] pose of the config or the log's overlay.",
 )
 V0_OPTION = typer.Option(
     None, "--v0", metavar="LO,HI,...",
-    help=f"Initial velocity box, {PAIRS_HELP} (m/s, rad/s); default [initial] velocity.",
+    help=f"Initial velocity box, {PAIRS_HELP} (m/s, rad/s); default \\[initial] velocity.",
 )
 TAU_OPTION = typer.Option(
     None, "--tau", metavar="PERCENT", callback=_tau_callback,

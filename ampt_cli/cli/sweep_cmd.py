@@ -92,6 +92,13 @@ def sweep(
 
     if workers is not None and workers < 1:
         raise InputError(f"--workers: {workers} is not a number of processes >= 1")
+    from ampt_cli.cli.options import warn_tau
+
+    for level in tau.split(","):  # the levels themselves are parsed (and refused) by run_sweep
+        try:
+            warn_tau(float(level))
+        except ValueError:
+            pass
     if chunk is not None and chunk < 1:
         raise InputError(f"--chunk: {chunk} is not a number of runs >= 1")
     console = Console(stderr=True)

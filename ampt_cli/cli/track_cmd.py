@@ -27,7 +27,7 @@ def _mode(m: int) -> str:
 
 
 def track(
-    log: Path = typer.Argument(..., help="Recording: CSV, Parquet or MAT (v4, v5, v7.3)."),
+    log: Path = typer.Argument(..., metavar="LOG", help="Recording: CSV, Parquet or MAT (v4, v5, v7.3)."),
     config: Path = CONFIG_OPTION,
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder (default: <log>.ampt/ next to the log)."),
     tau: Optional[float] = TAU_OPTION,

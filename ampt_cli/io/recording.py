@@ -165,7 +165,7 @@ def read_recording(
     if mat_var is not None and not isinstance(mat_var, str):
         raise InputError(f"override mat_var: expected a variable name, got {mat_var!r}")
     if not os.path.isfile(path):
-        what = "is a folder, not a recording file" if os.path.isdir(path) else "no such recording file"
+        what = "is a folder, expected a recording file (.csv, .parquet, .mat)" if os.path.isdir(path) else "no such recording file"
         raise LogError(f"{source}: {what}")
     try:
         fmt = detect_format(path)
