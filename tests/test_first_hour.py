@@ -313,3 +313,78 @@ def test_a_plausible_tau_does_not_warn(tmp_path):
 def test_a_folder_given_as_a_log(tmp_path):
     r = runner.invoke(app, ["track", str(tmp_path)])
     _one_error(r, f"{tmp_path}: is a folder, expected a recording file (.csv, .parquet, .mat)")
+
+
+# --- 8. the stream's details ----------------------------------------------------------------------------------
+def test_the_live_view_prints_status_lines_through_its_console():
+    import io
+
+    from rich.console import Console
+
+    from ampt_cli.stream.output import LiveView
+
+    buf = io.StringIO()
+    view = LiveView(Console(file=buf, force_terminal=True, width=100), ("x", "y"), "udp 127.0.0.1:5000")
+    with view:
+        view.note("listening on udp 127.0.0.1:5000")
+    out = buf.getvalue()
+    assert "listening on udp 127.0.0.1:5000\n" in out  # a line of its own, above the view, not erased by it
+    assert out.rstrip().endswith("\x1b[?25h") and "input" in out  # and in the view's last rendering
+
+
+def _degrees_copy(tmp_path: Path) -> Path:
+    import math
+
+    lines = CROSS.read_text().splitlines()
+    out = [lines[0], "s,deg,deg,N*m,N*m"]
+    for line in lines[1:]:
+        t, q1, q2, *tau = line.split(",")
+        out.append(",".join([t, repr(math.degrees(float(q1))), repr(math.degrees(float(q2))), *tau]))
+    path = tmp_path / CROSS.name
+    path.write_text("\n".join(out) + "\n")
+    (tmp_path / CROSS.with_suffix(".toml").name).write_text(CROSS.with_suffix(".toml").read_text())
+    return path
+
+
+def test_the_stream_summary_lists_the_unit_conversions_as_track_does(tmp_path):
+    from ampt_cli.config import config_for_log
+    from ampt_cli.pipeline import track_log
+    from ampt_cli.stream.run import run_stream
+
+    log = _degrees_copy(tmp_path)
+    tracked = track_log(log, DEXTAR).summary["warnings"]
+    assert any("deg" in w and "converted to rad" in w for w in tracked), tracked
+    cfg = config_for_log(DEXTAR, log)
+    lines = log.read_text().splitlines(keepends=True)
+    streamed = run_stream(cfg, [(time.perf_counter(), lines)]).summary["warnings"]
+    assert [w for w in tracked if "converted" in w] == [w for w in streamed if "converted" in w]
+
+
+def test_an_unpaced_input_is_tracked_in_slices_and_latency_starts_at_the_read(monkeypatch):
+    """``cat log | ampt stream``: a block of lines read at once is tracked CHUNK samples at a time, each sample
+    stamped when it is read, so a step's latency is not the time of the whole block (queueing)."""
+    from ampt_cli.config import config_for_log
+    from ampt_cli.stream import engine, run
+
+    sizes, stamps = [], []
+    push_many = engine.OnlineTracker.push_many
+
+    def spy(self, samples, read_at=None):
+        sizes.append(len(samples))
+        stamps.append(read_at)
+        return push_many(self, samples, read_at)
+
+    monkeypatch.setattr(engine.OnlineTracker, "push_many", spy)
+    cfg = config_for_log(DEXTAR, CROSS)
+    lines = CROSS.read_text().splitlines(keepends=True)
+    steps = []
+    run.run_stream(cfg, [(time.perf_counter(), lines)], emit=steps.append)
+    assert max(sizes) <= run.CHUNK < len(lines) - 1
+    assert all(r is not None and len(r) == n for r, n in zip(stamps, sizes))
+    assert steps and all(s["latency_ms"] >= 0 for s in steps)
+
+
+def test_the_stream_docs_state_what_is_measured():
+    doc = " ".join((ROOT / "docs" / "stream.md").read_text().split())
+    assert "about a second after start" not in doc
+    assert "from the moment the sample that completed the step was read" in doc

@@ -53,10 +53,17 @@ def stream(
     cfg = load_config(config, overlay, overrides=tracking_overrides(set_, x0=x0, v0=v0))
     err = Console(stderr=True)
     wait = cfg.stream.idle if idle is None else idle
+    view = None
+
+    def status(line: str) -> None:  # on a terminal through the live view (printed beside it, it would be erased)
+        if view is not None:
+            view.note(line)
+        else:
+            err.print(line, markup=False, highlight=False, soft_wrap=True)
     if udp is not None:
         host, port = parse_address(udp)
         def bound(h, p):
-            err.print(f"listening on udp {h}:{p}", markup=False, highlight=False)
+            status(f"listening on udp {h}:{p}")
 
         items, source, packets = udp_source(host, port, wait, on_bound=bound), f"udp {host}:{port}", True
     elif follow is not None:
@@ -67,10 +74,9 @@ def stream(
     def ready() -> None:  # a UDP listener says so once bound (after this)
         if not packets:
             what = f"following {source}" if follow is not None else "reading CSV lines from standard input"
-            err.print(f"ready: {what}", markup=False, highlight=False, soft_wrap=True)
+            status(f"ready: {what}")
     live = sys.stdout.isatty()
     jsonl = JsonLines(sys.stdout)
-    view = None
 
     def report(line: str) -> None:
         if view is not None:

@@ -107,12 +107,18 @@ def _joints(converted, labels, log: LogSettings, encoder: EncoderSettings, sourc
 
 def convert_values(t: float, joints: list[float], torques: list[float], units, time_index, indices, labels,
                    time_label, log: LogSettings, encoder: EncoderSettings, source: str, row: int,
-                   unwrap: _Unwrap) -> Sample:
-    """One row's selected values in SI units, by the batch reader's own conversions."""
+                   unwrap: _Unwrap, notes: list[str] | None = None) -> Sample:
+    """One row's selected values in SI units, by the batch reader's own conversions.
+
+    ``notes`` receives the warnings of the conversion (a units row's ``deg -> rad``), as ``read_recording``
+    lists them for a file.
+    """
     nj = len(joints)
     signals = tuple(np.array([v], dtype=np.float64) for v in (*joints, *torques))
-    tt, converted, _ = apply_logged_units(units, time_index, indices, np.array([t], dtype=np.float64), signals,
-                                          labels, time_label, nj, log, source)
+    tt, converted, said = apply_logged_units(units, time_index, indices, np.array([t], dtype=np.float64), signals,
+                                             labels, time_label, nj, log, source)
+    if notes is not None:
+        notes.extend(w for w in said if w not in notes)
     saved = (list(unwrap.last_raw), list(unwrap.last_unwrapped), list(unwrap.extremes))
     here = lambda i: f"row {row}"  # noqa: E731
     try:
@@ -200,7 +206,8 @@ class CsvLineReader:
         t = float(sel.time[0])
         vals = [float(s[0]) for s in sel.signals]
         return [convert_values(t, vals[:nj], vals[nj:], self._units, sel.time_index, sel.indices, sel.labels,
-                               sel.time_label, self.log, self.encoder, self.source, self._line, self._unwrap)]
+                               sel.time_label, self.log, self.encoder, self.source, self._line, self._unwrap,
+                               self.warnings)]  # the unit conversions, once: the summary's warnings
 
     def _number(self, cells: list[str], j: int, label: str, row: int) -> float:
         if j >= len(cells):

@@ -112,6 +112,7 @@ class LiveView:
         self.last: dict | None = None
         self.changes: list[str] = []
         self.reports: list[str] = []
+        self.notes: list[str] = []
         self._live = Live(self._render(), console=console, refresh_per_second=8, transient=False)
 
     def __enter__(self) -> "LiveView":
@@ -133,10 +134,20 @@ class LiveView:
         self.reports = (self.reports + [line])[-3:]
         self._live.update(self._render())
 
+    def note(self, line: str) -> None:
+        """A status line (``listening on udp ...``, ``ready: ...``): printed above the view, through the live
+        console (a line written to the terminal beside it would be erased by the next refresh, and shift the
+        view by a line: its title shown twice), and kept in the view's ``input`` row."""
+        self.notes = (self.notes + [line])[-2:]
+        self._live.console.print(line, markup=False, highlight=False, soft_wrap=True)
+        self._live.update(self._render())
+
     def _render(self):
         from rich.table import Table
 
         t = Table(title=f"ampt stream: {self.source}", show_header=False)
+        for n in self.notes:
+            t.add_row("input", n)
         o = self.last
         if o is None:
             t.add_row("waiting", "for the first steps (a step is tracked two samples after its end)")

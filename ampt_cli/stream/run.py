@@ -78,7 +78,8 @@ def run_stream(
                             source=source, keep_boxes=out_dir is not None)
     names = pose_names(tracker.robot)
     layout = PacketLayout.from_config(cfg, source) if packets else None
-    parse = layout.decode if packets else CsvLineReader(cfg.log, cfg.encoder, source).feed
+    reader = None if packets else CsvLineReader(cfg.log, cfg.encoder, source)
+    parse = layout.decode if packets else reader.feed
     changes = OnChange(on_change)
     reports: list[str] = []
     files: dict[str, str] = {}
@@ -127,6 +128,8 @@ def run_stream(
         say(layout.wrong_size_summary())
     if tracker.samples == 0:
         raise InputError(f"{source}: no sample received (expected CSV lines with a header, or datagrams)")
+    if reader is not None:  # what the reader did to the values (units row, columns by position): as track lists it
+        tracker.recording.warnings[:0] = [w for w in reader.warnings if w not in tracker.recording.warnings]
     summary = tracker.close()
     summary["stream"] = {"samples": tracker.samples, "skipped": len(reports), "reports": reports[-20:]}
     for line in changes.errors:
