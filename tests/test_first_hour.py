@@ -388,3 +388,61 @@ def test_the_stream_docs_state_what_is_measured():
     doc = " ".join((ROOT / "docs" / "stream.md").read_text().split())
     assert "about a second after start" not in doc
     assert "from the moment the sample that completed the step was read" in doc
+
+
+# --- 9. a robot with linear actuators is worded as one --------------------------------------------------------
+def test_simulate_words_the_3rpr_model_error_in_forces():
+    from types import SimpleNamespace
+
+    from ampt_cli.cli.simulate_cmd import _summary
+
+    r = SimpleNamespace(model_error={"force_percent": 2.02, "uncontrolled_force": 0.5}, start_mode=-1,
+                        final_mode=1, mode_changes=1, crossing_times=[0.29], files={"log": "x.csv"}, samples=10,
+                        duration=0.04)
+    assert "model error: 2.02 % of f_max" in _summary(r)
+
+
+def test_the_sweep_heatmap_and_footer_say_f_max_for_linear_actuators(tmp_path):
+    from ampt_cli.cli.sweep_cmd import _footer
+    from ampt_cli.sweep import run_sweep
+
+    result = run_sweep([RPR3_LOG], RPR3, "2", tmp_path / "s", workers=1)
+    data = result.to_dict()
+    assert data["effort_max"] == "f_max"
+    assert "ετ in % of f_max" in _footer(data)
+    from ampt_cli.sweep.heatmap import heatmap_figure
+
+    fig = heatmap_figure(result.blocks, result.taus, result.verdicts(), data["effort_max"])
+    assert any(ax.get_xlabel() == "ετ (% of f_max)" for ax in fig.axes)
+
+
+def test_config_check_words_the_3rpr_encoder_in_metres():
+    from ampt_cli.cli.config_cmd import _table
+    from ampt_cli.config import check_config
+    from rich.console import Console
+
+    import io
+
+    table = _table(check_config(RPR3))
+    buf = io.StringIO()
+    Console(file=buf, width=200).print(table)
+    text = buf.getvalue()
+    assert "2π" not in text and "1/counts_per_m" in text and "% f_max" in text
+
+
+def test_the_branches_word_an_undecided_mode(capsys, bounce_summary):
+    s = {**bounce_summary, "branches": [*bounce_summary["branches"],
+                                         {"mode": 0, "boxes": 11, "pose_width": 0.004, "vel_width": 0.1,
+                                          "widest_box": 0.001}]}
+    text = _table(s, capsys)
+    assert "+0" not in text and "undecided: 4.00 mm (11 boxes)" in text
+
+
+def test_a_3rpr_log_with_the_dextar_config_names_the_3rpr_config(tmp_path):
+    r = runner.invoke(app, ["track", str(RPR3_LOG), "-c", DEXTAR, "--out", str(tmp_path / "o")])
+    line = _one_error(r, "fits another robot", "--config configs/3rpr.toml")
+    assert "got an array of 3" not in line
+    bare = tmp_path / RPR3_LOG.name  # without its overlay: the columns say it
+    bare.write_text(RPR3_LOG.read_text())
+    r = runner.invoke(app, ["track", str(bare), "-c", DEXTAR, "--out", str(tmp_path / "p")])
+    _one_error(r, "column 'q1' not found", "fit another robot, the 3-RPR", "--config configs/3rpr.toml")

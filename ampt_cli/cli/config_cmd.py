@@ -36,7 +36,7 @@ def _table(check: ConfigCheck) -> Table:
     table.add_column("meaning")
     for key, value in data["derived"].items():
         shown = f"({_fmt(value)})" if key == "singular_point" and value else _fmt(value)
-        table.add_row(key, shown, data["units"][key], DERIVED_LABELS[key])
+        table.add_row(key, shown, data["units"][key], data.get("labels", DERIVED_LABELS)[key])
     return table
 
 

@@ -50,8 +50,9 @@ def _summary(r: SimResult) -> str:
     modes = f"{r.start_mode:+d} -> {r.final_mode:+d}, {r.mode_changes} mode change(s)"
     if r.crossing_times:
         modes += " at " + ", ".join(f"{t:.4f}" for t in r.crossing_times) + " s"
-    share = me.get("torque_percent", me.get("force_percent"))  # five-bar: torques; 3-RPR: forces
-    pct = "n/a" if share is None else f"{share:.2f} % of tau_max"
+    forces = "torque_percent" not in me and "force_percent" in me  # five-bar: torques; 3-RPR: forces
+    share = me.get("force_percent") if forces else me.get("torque_percent")
+    pct = "n/a" if share is None else f"{share:.2f} % of {'f_max' if forces else 'tau_max'}"
     unc = "n/a" if me.get("uncontrolled_force") is None else f"{me['uncontrolled_force']:.3f} N"
     return (
         f"wrote {r.files['log']} ({r.samples} samples, {r.duration:.3f} s), overlay and truth files\n"

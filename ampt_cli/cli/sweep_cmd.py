@@ -53,7 +53,7 @@ def _footer(data: dict) -> str:
     rate = data["runs_per_second"]
     where = data["scheduler"] or f"{data['workers']} worker(s)"
     return (
-        "columns: ετ in % of tau_max; ✓ success, × diverged, ∅ empty, ! unreadable\n"
+        f"columns: ετ in % of {data.get('effort_max', 'τmax').replace('τmax', 'tau_max')}; ✓ success, × diverged, ∅ empty, ! unreadable\n"
         f"{data['tracked']} run(s) tracked in {data['seconds']:.1f} s"
         + (f" ({rate:.2f} runs/s, {where}, chunks of {data['chunk_size']})" if rate else "")
         + (f", {data['resumed']} resumed" if data["resumed"] else "")

@@ -19,6 +19,8 @@ from ampt_cli.interval.constants import TWO_PI
 __all__ = [
     "DERIVED_UNITS",
     "DERIVED_LABELS",
+    "PRISMATIC_LABELS",
+    "derived_labels",
     "derived_quantities",
     "derived_units",
     "symmetric_singular_point",
@@ -42,6 +44,14 @@ DERIVED_LABELS = {  # no combining accents: they break table alignment
     "zz_eps_qdd_percent": "ZZi × eps_qdd, per joint",
     "singular_point": "Type 2 point at x = 0",
 }
+PRISMATIC_LABELS = {**DERIVED_LABELS, "eps_q": "one count, 1/counts_per_m", "eps_tau": "force bound p% of f_max",
+                    "zz_eps_qdd_percent": "m_ai × eps_qdd, per joint"}
+"""The meanings for a robot with linear actuators (lengths in m, forces in N, % of f_max)."""
+
+
+def derived_labels(cfg: Config) -> dict[str, str]:
+    """The meanings of :func:`derived_quantities` for this robot's joints (``ampt config check``)."""
+    return dict(PRISMATIC_LABELS if cfg.log.joint_kind == "prismatic" else DERIVED_LABELS)
 
 
 def _mid(b: Bounds) -> float:
@@ -87,7 +97,8 @@ def _singular_point(cfg: Config) -> list[float] | None:
     return None if point is None else list(point)
 
 
-PRISMATIC_UNITS = {**DERIVED_UNITS, "eps_q": "m", "eps_qd": "m/s", "eps_qdd": "m/s^2", "eps_tau": "N"}
+PRISMATIC_UNITS = {**DERIVED_UNITS, "eps_q": "m", "eps_qd": "m/s", "eps_qdd": "m/s^2", "eps_tau": "N",
+                   "zz_eps_qdd_percent": "% f_max"}
 """Units of the derived figures for a robot with prismatic actuated joints (lengths, forces)."""
 
 
@@ -148,6 +159,7 @@ class ConfigCheck:
             "robot": self.config.robot.kind,
             "derived": derived_quantities(self.config),
             "units": derived_units(self.config),
+            "labels": derived_labels(self.config),
         }
 
 

@@ -122,7 +122,7 @@ def heatmap_panels(blocks: Sequence) -> list[Panel]:
     return grid
 
 
-def heatmap_figure(blocks: Sequence, taus: Sequence[float], verdicts: dict):
+def heatmap_figure(blocks: Sequence, taus: Sequence[float], verdicts: dict, effort_max: str = "τmax"):
     """The heat-map as a matplotlib ``Figure`` (not written); its row labels are the recording names."""
     import matplotlib
 
@@ -163,13 +163,14 @@ def heatmap_figure(blocks: Sequence, taus: Sequence[float], verdicts: dict):
             right.tick_params(length=0)
         ax.set_title(panel.title, fontsize=9, loc="left")
         if i == len(panels) - 1 or panel.in_grid != panels[i + 1].in_grid:  # under each group of panels
-            ax.set_xlabel("ετ (% of τmax)", fontsize=8)
+            ax.set_xlabel(f"ετ (% of {effort_max})", fontsize=8)
     handles = [Patch(color=VERDICT_COLORS[v], label=f"{_SYMBOLS[v]} {v}") for v in order if v]
     fig.legend(handles=handles, loc="outside right upper", fontsize=7, frameon=False)
     return fig
 
 
-def write_heatmap(path: str | Path, blocks: Sequence, taus: Sequence[float], verdicts: dict, dpi: int = 110) -> str:
+def write_heatmap(path: str | Path, blocks: Sequence, taus: Sequence[float], verdicts: dict, dpi: int = 110,
+                  effort_max: str = "τmax") -> str:
     """Draw the grid into ``path`` (written atomically; png, pdf or svg by its suffix); returns the path.
 
     Parameters
@@ -184,7 +185,9 @@ def write_heatmap(path: str | Path, blocks: Sequence, taus: Sequence[float], ver
         ``(recording path, ετ) -> verdict``.
     dpi : int
         Resolution of a PNG.
+    effort_max : str
+        What ετ is a share of, in the axis label: ``τmax`` (motors), ``f_max`` (linear actuators).
     """
     from ampt_cli.report.plots import save_figure
 
-    return save_figure(heatmap_figure(blocks, taus, verdicts), path, dpi)
+    return save_figure(heatmap_figure(blocks, taus, verdicts, effort_max), path, dpi)

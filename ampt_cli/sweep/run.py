@@ -40,6 +40,7 @@ class SweepResult:
     scheduler: str | None = None
     files: dict[str, str] = field(default_factory=dict)
     interrupted: bool = False
+    effort_max: str = "τmax"  # what ετ is a share of: τmax (revolute motors) or f_max (linear actuators)
     stats: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -74,6 +75,7 @@ class SweepResult:
         return {
             "out_dir": self.out_dir,
             "taus": list(self.taus),
+            "effort_max": self.effort_max,
             "counts": dict(Counter(r["verdict"] for r in self.rows)),
             "tracked": self.tracked,
             "resumed": self.resumed,
@@ -208,6 +210,8 @@ def run_sweep(
     if on_start is not None:
         on_start(len(todo), resumed)
     result = SweepResult(str(out_dir), taus, [], layout(entries), 0, resumed, 0.0, 0.0, workers, size, scheduler)
+    if any(e.config is not None and e.config.log.joint_kind == "prismatic" for e in entries):
+        result.effort_max = "f_max"  # linear actuators: ετ is a share of the largest force
     t0 = time.perf_counter()
 
     def finish() -> None:
@@ -244,7 +248,8 @@ def _ordered(entries, taus, runs, rows) -> list[dict]:
 def _write(result: SweepResult, store: ResultStore, folder: OutputFolder, dpi: int = 110, fmt: str = "png") -> None:
     out = Path(result.out_dir)
     files = store.write(result.rows)
-    files["heatmap"] = write_heatmap(out / f"heatmap.{fmt}", result.blocks, result.taus, result.verdicts(), dpi)
+    files["heatmap"] = write_heatmap(out / f"heatmap.{fmt}", result.blocks, result.taus, result.verdicts(), dpi,
+                                     effort_max=result.effort_max)
     files["summary"] = str(out / "sweep.json")
     result.files = files
     write_json(out / "sweep.json", result.to_dict())
