@@ -446,3 +446,28 @@ def test_a_3rpr_log_with_the_dextar_config_names_the_3rpr_config(tmp_path):
     bare.write_text(RPR3_LOG.read_text())
     r = runner.invoke(app, ["track", str(bare), "-c", DEXTAR, "--out", str(tmp_path / "p")])
     _one_error(r, "column 'q1' not found", "fit another robot, the 3-RPR", "--config configs/3rpr.toml")
+
+
+# --- 11. small things -----------------------------------------------------------------------------------------
+def test_the_readme_example_leaves_no_untracked_folder():
+    out = subprocess.run(["git", "check-ignore", "-q", "sample_logs/cross_a090_v0779.csv.ampt/steps.parquet"],
+                         cwd=ROOT, check=False)
+    assert out.returncode == 0  # ignored
+
+
+def test_the_batch_table_keeps_full_names_off_a_terminal():
+    import io
+
+    from rich.console import Console
+
+    from ampt_cli.cli import batch_cmd
+
+    name = "recordings/lab-2026/robot-7/session-12/cross_a090_v0779_with_a_long_descriptive_name.csv"
+    data = {"folder": "recordings", "expect": "expect.toml", "cases": [
+        {"path": name, "tau_percent": 10.0, "verdict": "success", "final_mode": -1, "expected": "success, -1",
+         "status": "pass", "message": "", "error": None}]}
+    console = batch_cmd.stdout_console()  # pytest's stdout is not a terminal
+    assert not console.is_terminal
+    buf = io.StringIO()
+    Console(file=buf, width=console.width).print(batch_cmd._table(data))
+    assert name in buf.getvalue()

@@ -43,6 +43,16 @@ def _table(data: dict) -> Table:
     return t
 
 
+def stdout_console() -> Console:
+    """The console of the table: a terminal's width, else wide enough for full names (a CI log, a file).
+
+    Rich would fold the names into 80 columns on a pipe; a log is read by
+    searching it, so a name must stay whole on one line.
+    """
+    out = Console()
+    return out if out.is_terminal else Console(width=1000)
+
+
 def batch(
     folder: Path = typer.Argument(..., metavar="DIR", help="Folder of recordings (searched recursively)."),
     config: Path = CONFIG_OPTION,
@@ -82,7 +92,7 @@ def batch(
     if as_json:
         typer.echo(json.dumps(data, indent=2, ensure_ascii=False, default=str))
     else:
-        out = Console()
+        out = stdout_console()
         out.print(_table(data))
         counts = ", ".join(f"{n} {s}" for s, n in sorted(data["counts"].items()))
         out.print(f"{len(data['cases'])} recording(s) in {data['seconds']:.1f} s: {counts}"
