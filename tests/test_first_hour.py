@@ -13,6 +13,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -471,3 +472,79 @@ def test_the_batch_table_keeps_full_names_off_a_terminal():
     buf = io.StringIO()
     Console(file=buf, width=console.width).print(batch_cmd._table(data))
     assert name in buf.getvalue()
+
+
+# --- 10. figures ----------------------------------------------------------------------------------------------
+def _boxes_fig(out: Path, log: Path, config: str):
+    from ampt_cli.config import config_for_log
+    from ampt_cli.report import read_boxes, read_steps
+    from ampt_cli.report.plots import boxes_figure, read_truth_track
+    from ampt_cli.robots import make_robot
+    from ampt_cli.tracker.union_run import pose_names
+
+    robot = make_robot(config_for_log(config, log).robot)
+    s = json.loads((out / "summary.json").read_text())
+    fig = boxes_figure(read_steps(out / "steps.parquet"), robot, s["name"], read_boxes(out / "union.parquet"),
+                       read_truth_track(log, pose_names(robot)), s)
+    (ax,) = [a for a in fig.axes if a.get_label() != "zoom"]
+    return fig, ax
+
+
+@pytest.fixture(scope="module")
+def figures_runs(tmp_path_factory, bounce_summary):
+    """The perpendicular five-bar crossing and the 3-RPR crossing, tracked once (the bounce: bounce_summary)."""
+    tmp = tmp_path_factory.mktemp("figs")
+    runs = {"bounce": (Path(bounce_summary["files"]["summary"]).parent, BOUNCE, DEXTAR)}
+    for key, log, config in (("cross", CROSS, DEXTAR), ("rpr3", RPR3_LOG, RPR3)):
+        out = tmp / key
+        r = runner.invoke(app, ["track", str(log), "-c", config, "--out", str(out)])
+        assert r.exit_code == 0, r.output
+        runs[key] = (out, log, config)
+    return runs
+
+
+def test_the_boxes_panel_of_a_near_vertical_path_is_not_a_strip(figures_runs):
+    from ampt_cli.report.plots import BOXES_MAX_RATIO
+
+    fig, ax = _boxes_fig(*figures_runs["cross"])
+    fig.canvas.draw()
+    pos = ax.get_position()
+    w_in, h_in = pos.width * fig.get_figwidth(), pos.height * fig.get_figheight()
+    assert h_in / w_in <= BOXES_MAX_RATIO * 1.01  # was 4: 643 x 742 px for the whole figure
+
+
+def test_the_zoom_has_a_frame_and_no_leader_lines(figures_runs):
+    fig, ax = _boxes_fig(*figures_runs["cross"])
+    (zoom,) = [a for a in ax.child_axes if a.get_label() == "zoom"]
+    fig.canvas.draw()
+    from matplotlib.patches import ConnectionPatch
+
+    connectors = [p for p in ax.findobj(ConnectionPatch) if p.get_visible()]
+    assert not connectors
+    assert [p for p in ax.patches if p.get_gid() == "zoom_frame"]
+
+
+def test_one_phi_for_the_legend_and_the_zoom(figures_runs):
+    import re
+
+    fig, ax = _boxes_fig(*figures_runs["rpr3"])
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    (locus,) = [t for t in labels if t.startswith("Type 2 locus at φ")]
+    (zoom,) = [a for a in ax.child_axes if a.get_label() == "zoom"]
+    legend_phi = re.search(r"φ = (-?[\d.]+)", locus).group(1)
+    zoom_phi = re.search(r"φ = (-?[\d.]+)", zoom.get_title()).group(1)
+    assert legend_phi == zoom_phi
+    assert "as in the zoom" in locus
+
+
+def test_no_zoom_when_it_would_cover_most_of_the_run(figures_runs):
+    fig, ax = _boxes_fig(*figures_runs["bounce"])
+    assert not [a for a in ax.child_axes if a.get_label() == "zoom"]
+    assert ax.get_legend().get_title().get_text().startswith("no zoom: the mode is undecided or")
+
+
+def test_undecided_boxes_are_faint_outlines(figures_runs):
+    fig, ax = _boxes_fig(*figures_runs["rpr3"])
+    (grey,) = [c for c in ax.collections if c.get_gid() == "undecided_boxes"]
+    assert np.all(grey.get_facecolors()[:, 3] == 0.0)
+    assert np.all(grey.get_edgecolors()[:, 3] <= 0.25)

@@ -9,10 +9,14 @@ and written by :func:`plot_run` through :func:`save_figure`: atomically, in
 PNG (``dpi``) or a vector format (PDF, SVG).
 
 ``boxes`` carries a legend (modes, Type 2 locus, truth, start, end, the time
-the final mode became certain), filled boxes, limits set to the data with a
-margin at equal aspect (the figure is sized to the data's aspect), and a
-zoomed inset around the singularity crossing: the steps whose mode is
-undecided or changes (the widest box when there are none).  The true path is
+the final mode became certain), filled boxes (undecided ones as faint
+outlines), limits set to the data with a margin at equal aspect (the panel
+at most 1:1.6, :data:`BOXES_MAX_RATIO`), and a zoomed inset around the
+singularity crossing: the steps whose mode is undecided or changes (the
+widest box when there are none), framed on the main view without leader
+lines, and left out when it would zoom nothing (:data:`ZOOM_SKIP_SHARE`).
+The locus is drawn at one orientation (a rotating platform's mean φ over the
+zoomed steps) in both.  The true path is
 drawn when a ``<log>.truth.parquet`` sits beside the log (read, never
 written).
 """
@@ -186,8 +190,13 @@ def _log_ticks(ax) -> None:
 
 # -- Fig. 3: boxes over the workspace --------------------------------------------------------------
 
+UNDECIDED_FACE_ALPHA, UNDECIDED_EDGE_ALPHA = 0.0, 0.22
+"""Undecided boxes are outlines only, faint: overlapping grey fills swamped the certified boxes (a 3-RPR
+crossing has hundreds of undecided boxes, each wider than the certified ones)."""
+
+
 def _add_boxes(ax, b, keep) -> None:
-    """The boxes ``b[keep]`` as filled rectangles: undecided ones fainter and beneath the certified ones."""
+    """The boxes ``b[keep]`` as filled rectangles: undecided ones as faint outlines, beneath the certified ones."""
     modes = np.asarray(b["mode"]).astype(int)
     for undecided, zorder in ((True, 1.0), (False, 1.5)):
         idx = keep[(modes[keep] == 0) == undecided]
@@ -195,10 +204,11 @@ def _add_boxes(ax, b, keep) -> None:
             continue
         rects = [Rectangle((x0, y0), x1 - x0, y1 - y0)
                  for x0, x1, y0, y1 in zip(b["x_lo"][idx], b["x_hi"][idx], b["y_lo"][idx], b["y_hi"][idx])]
-        face_alpha = 0.07 if undecided else _FACE_ALPHA
+        face_alpha = UNDECIDED_FACE_ALPHA if undecided else _FACE_ALPHA
         face = [to_rgba(MODE_COLOURS[m], face_alpha) for m in modes[idx]]
-        edge = [to_rgba(MODE_COLOURS[m], 0.35 if undecided else _EDGE_ALPHA) for m in modes[idx]]
-        ax.add_collection(PatchCollection(rects, facecolors=face, edgecolors=edge, linewidths=0.5, zorder=zorder,
+        edge = [to_rgba(MODE_COLOURS[m], UNDECIDED_EDGE_ALPHA if undecided else _EDGE_ALPHA) for m in modes[idx]]
+        ax.add_collection(PatchCollection(rects, facecolors=face, edgecolors=edge, linewidths=0.4 if undecided else 0.5,
+                                          zorder=zorder,
                                           gid="undecided_boxes" if undecided else "certified_boxes"))
 
 
@@ -212,6 +222,14 @@ def _finite_boxes(b) -> np.ndarray:
 def _thin(idx: np.ndarray) -> np.ndarray:
     every = max(1, len(idx) // _MAX_BOXES)
     return idx[::every]
+
+
+BOXES_MAX_RATIO = 1.6
+"""The boxes panel is at most 1.6 times as tall as wide (or wide as tall): a near-vertical path gets room
+on its sides (the workspace and the locus around it) instead of a narrow strip."""
+ZOOM_SKIP_SHARE = 0.5
+"""No inset when the zoomed steps are more than half the run, or their boxes span the view (the square that
+holds them would be the whole view): it would zoom nothing."""
 
 
 def _frame(lo: np.ndarray, hi: np.ndarray, margin: float = 0.08, max_ratio: float = 4.0):
@@ -272,33 +290,61 @@ def boxes_figure(c: dict, robot, title: str, boxes_table: dict | None = None,
         pts.append(np.array([[np.nanmin(truth["x"]), np.nanmin(truth["y"])],
                              [np.nanmax(truth["x"]), np.nanmax(truth["y"])]]))
     allp = np.concatenate(pts)
-    lo, hi = _frame(np.nanmin(allp, axis=0), np.nanmax(allp, axis=0))
+    lo, hi = _frame(np.nanmin(allp, axis=0), np.nanmax(allp, axis=0), max_ratio=BOXES_MAX_RATIO)
     w, h = hi - lo
     tall = h >= 0.8 * w
+    # the zoom: around the crossing (undecided / changing steps), or the widest box; skipped when it would
+    # cover most of the run.  Its steps also give the one φ of the locus (legend, main axes and zoom alike).
+    rows = _crossing_rows(c)
+    rows = rows[okc[rows]] if len(rows) else rows
+    if len(rows):
+        span = f"steps {int(c['step'][rows[0]])}–{int(c['step'][rows[-1]])}"
+        what = f"zoom: {span} (t = {c['time'][rows[0]]:.3f}–{c['time'][rows[-1]]:.3f} s)\nmode undecided or changing"
+    else:
+        widths = np.where(okc, np.asarray(c["pose_width"], float), -np.inf)
+        rows = np.array([int(np.argmax(widths))])
+        span = f"step {int(c['step'][rows[0]])}"
+        what = f"zoom: the widest box (step {int(c['step'][rows[0]])}, t = {c['time'][rows[0]]:.3f} s)"
+    if extra:  # one orientation for the locus everywhere: the mean over the zoomed steps (the crossing's)
+        rest = tuple(float(np.mean([_centre(c, int(k), (e,))[0] for k in rows])) for e in extra)
+    zlo = np.array([np.min(c["x_lo"][rows]), np.min(c["y_lo"][rows])])
+    zhi = np.array([np.max(c["x_hi"][rows]), np.max(c["y_hi"][rows])])
+    centres = np.array([_centre(c, int(k)) for k in rows])
+    mid = np.median(centres, axis=0)
+    need = 0.5 * float(np.max(zhi - zlo)) * 1.15 + 1e-4
+    skip = None
+    if len(rows) > ZOOM_SKIP_SHARE * n:
+        skip = f"no zoom: the mode is undecided or\nchanging on most steps ({span} of {n})"
+    elif need >= ZOOM_SKIP_SHARE * max(w, h):
+        skip = f"no zoom: the boxes of {span}\n(mode undecided or changing) fill most of the view"
     # sizes in inches: the main axes take the data's aspect; the inset and legend sit beside (tall) or below (wide)
     left, bottom, top, right, zs = 0.85, 0.55, 0.8, 0.25, 2.4
     if tall:
         ah = 5.4
         aw = ah * w / h
-        fw, fh = left + aw + 1.0 + zs + right, top + ah + bottom
+        fw, fh = left + aw + (1.0 + zs if not skip else 0.35 + 2.9) + right, top + ah + bottom
         ax_box = (left, bottom, aw, ah)
         z_box = (left + aw + 0.95, bottom + ah - zs)
-        leg_anchor = (left + aw + 0.75, bottom + ah - zs - 0.5)  # not under the inset's connectors
+        leg_anchor = (left + aw + 0.75, bottom + ah - zs - 0.5) if not skip else (left + aw + 0.35, bottom + ah)
     else:
         aw = 6.0
         ah = aw * h / w
-        fw, fh = max(left + aw + right, left + zs + 3.4), top + ah + bottom + 0.35 + zs + 0.5
-        ax_box = (left, bottom + zs + 0.85, aw, ah)
+        below = zs + 0.5 if not skip else 1.8
+        fw, fh = max(left + aw + right, left + zs + 3.4), top + ah + bottom + 0.35 + below
+        ax_box = (left, bottom + below + 0.35, aw, ah)
         z_box = (left, 0.5)
-        leg_anchor = (left + zs + 0.4, 0.5 + zs)
+        leg_anchor = (left + zs + 0.4, 0.5 + zs) if not skip else (left, 0.5 + below - 0.2)
     fig = Figure(figsize=(fw, fh))
     ax = fig.add_axes((ax_box[0] / fw, ax_box[1] / fh, ax_box[2] / fw, ax_box[3] / fh))
     idx = _thin(np.flatnonzero(ok))
     _add_boxes(ax, b, idx)
-    handles = [Patch(facecolor=to_rgba(MODE_COLOURS[m], 0.35), edgecolor=MODE_COLOURS[m], label=MODE_LABELS[m])
-               for m in (1, -1, 0)]
+    handles = [Patch(facecolor=to_rgba(MODE_COLOURS[m], 0.35 if m else UNDECIDED_FACE_ALPHA),
+                     edgecolor=to_rgba(MODE_COLOURS[m], 1.0 if m else 0.6), label=MODE_LABELS[m]) for m in (1, -1, 0)]
     if _locus(ax, robot, lo, hi, rest):
         at = "".join(f" at {_SYMBOL.get(e, e)} = {v:.3g}" for e, v in zip(extra, rest))
+        if extra:
+            how = f"mean over {span}" if len(rows) > 1 else f"at {span}"
+            at += f"\n({how}, as in the zoom)" if not skip else f"\n({how})"
         handles.append(Line2D([], [], color="k", linewidth=1.2, label="Type 2 locus" + at))
     if truth is not None:
         ax.plot(truth["x"], truth["y"], color="k", linestyle="--", linewidth=0.9, zorder=5, gid="truth")
@@ -350,22 +396,28 @@ def boxes_figure(c: dict, robot, title: str, boxes_table: dict | None = None,
     ax.tick_params(labelsize=8)
     if tall and aw < 2.2:
         ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(3))
-    # the inset: around the crossing (undecided / changing steps), or the widest box
-    rows = _crossing_rows(c)
-    rows = rows[okc[rows]] if len(rows) else rows
-    if len(rows):
-        what = (f"zoom: steps {int(c['step'][rows[0]])}–{int(c['step'][rows[-1]])} "
-                f"(t = {c['time'][rows[0]]:.3f}–{c['time'][rows[-1]]:.3f} s)\nmode undecided or changing")
-    else:
-        widths = np.where(okc, np.asarray(c["pose_width"], float), -np.inf)
-        rows = np.array([int(np.argmax(widths))])
-        what = f"zoom: the widest box (step {int(c['step'][rows[0]])}, t = {c['time'][rows[0]]:.3f} s)"
-    zlo = np.array([np.min(c["x_lo"][rows]), np.min(c["y_lo"][rows])])
-    zhi = np.array([np.max(c["x_hi"][rows]), np.max(c["y_hi"][rows])])
-    # a square inside the main frame, at most 0.6 of its longer side: the crossing's boxes may be as large as the view
-    centres = np.array([_centre(c, int(k)) for k in rows])
-    mid = np.median(centres, axis=0)
-    half = min(0.5 * float(np.max(zhi - zlo)) * 1.15 + 1e-4, 0.5 * min(w, h), 0.3 * max(w, h))
+    if not skip:
+        _zoom(ax, fig, c, b, ok, robot, rows, mid, need, lo, hi, w, h, ax_box, z_box, zs, rest, what, truth,
+              start, end, start_mark, end_mark, certain, kc, marks, extra)
+    leg = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(leg_anchor[0] / fw, leg_anchor[1] / fh),
+                    bbox_transform=fig.transFigure, fontsize=7.5, frameon=False, borderaxespad=0.0,
+                    title=skip, title_fontsize=7)
+    if skip:
+        leg._legend_box.align = "left"
+    what = "every box of the union" if b is not c else "the pose box of each step"
+    verdict = ""
+    if summary:
+        fm = summary.get("final_mode")
+        verdict = f" — {summary.get('verdict', '')}" + (f", final mode {_sign(fm)}" if fm else "")
+    fig.suptitle(f"{title}{verdict}\n{what} (Fig. 3)", fontsize=9, y=1 - 0.12 / fh, va="top")
+    return fig
+
+
+def _zoom(ax, fig, c, b, ok, robot, rows, mid, need, lo, hi, w, h, ax_box, z_box, zs, rest, what, truth,
+          start, end, start_mark, end_mark, certain, kc, marks, extra=()) -> None:
+    """The inset of ``boxes_figure``: a square around ``rows``, framed in the main axes without leader lines
+    (they crossed the call-out and the legend); the frame and the inset share a colour."""
+    half = min(need, 0.5 * min(w, h), 0.2 * max(w, h))  # at most 0.4 of the longer side: it zooms
     mid = np.clip(mid, lo + half, hi - half)
     zlo, zhi = mid - half, mid + half
     zb = ((z_box[0] - ax_box[0]) / ax_box[2], (z_box[1] - ax_box[1]) / ax_box[3], zs / ax_box[2], zs / ax_box[3])
@@ -374,8 +426,7 @@ def boxes_figure(c: dict, robot, title: str, boxes_table: dict | None = None,
     inside = ok & (np.asarray(b["x_hi"]) >= zlo[0]) & (np.asarray(b["x_lo"]) <= zhi[0]) \
         & (np.asarray(b["y_hi"]) >= zlo[1]) & (np.asarray(b["y_lo"]) <= zhi[1])
     _add_boxes(zax, b, _thin(np.flatnonzero(inside)))
-    zrest = tuple(float(np.mean([_centre(c, int(k), (e,))[0] for k in rows])) for e in extra)
-    _locus(zax, robot, zlo, zhi, zrest, n=200)
+    _locus(zax, robot, zlo, zhi, rest, n=200)
     if truth is not None:
         zax.plot(truth["x"], truth["y"], color="k", linestyle="--", linewidth=0.9, zorder=5, gid="truth")
     zax.plot(*start, **start_mark)
@@ -388,19 +439,18 @@ def boxes_figure(c: dict, robot, title: str, boxes_table: dict | None = None,
     zax.tick_params(labelsize=7)
     zax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(3))
     zax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
-    if extra:
-        what += "\nlocus at " + ", ".join(f"{_SYMBOL.get(e, e)} = {v:.3g}" for e, v in zip(extra, zrest))
+    if rest:
+        what += "\nlocus at " + ", ".join(f"{_SYMBOL.get(e, e)} = {v:.3g}" for e, v in zip(extra, rest))
     zax.set_title(what, fontsize=7)
-    ax.indicate_inset_zoom(zax, edgecolor="0.35", alpha=0.8)
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(leg_anchor[0] / fw, leg_anchor[1] / fh),
-              bbox_transform=fig.transFigure, fontsize=7.5, frameon=False, borderaxespad=0.0)
-    what = "every box of the union" if b is not c else "the pose box of each step"
-    verdict = ""
-    if summary:
-        fm = summary.get("final_mode")
-        verdict = f" — {summary.get('verdict', '')}" + (f", final mode {_sign(fm)}" if fm else "")
-    fig.suptitle(f"{title}{verdict}\n{what} (Fig. 3)", fontsize=9, y=1 - 0.12 / fh, va="top")
-    return fig
+    for spine in zax.spines.values():
+        spine.set_edgecolor(ZOOM_COLOUR)
+        spine.set_linewidth(1.2)
+    frame = Rectangle((zlo[0], zlo[1]), zhi[0] - zlo[0], zhi[1] - zlo[1], fill=False, edgecolor=ZOOM_COLOUR,
+                      linewidth=1.2, zorder=4, gid="zoom_frame")
+    ax.add_patch(frame)
+
+
+ZOOM_COLOUR = "0.3"
 
 
 # -- Fig. 4, 5 and the orientation ------------------------------------------------------------------
