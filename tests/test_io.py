@@ -751,5 +751,5 @@ def test_missing_file_and_folder_are_one_line_log_errors(tmp_path):
     cfg = load_config(Path(__file__).resolve().parent.parent / "configs" / "dextar.toml")
     with pytest.raises(LogError, match=r"nope\.csv: no such recording file$"):
         read_recording(tmp_path / "nope.csv", cfg.log, cfg.sampling, cfg.encoder)
-    with pytest.raises(LogError, match=r"is a folder, not a recording file$"):
+    with pytest.raises(LogError, match=r"is a folder, expected a recording file \(\.csv, \.parquet, \.mat\)$"):
         read_recording(tmp_path, cfg.log, cfg.sampling, cfg.encoder)
