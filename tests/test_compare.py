@@ -192,7 +192,8 @@ def test_help():
         (["--vmax", "abc"], "error: --vmax: 'abc' is not a number (expected a bound > 0 m/s)"),
         (["--vmax", "0"], "error: --vmax: '0' is not a bound > 0 m/s"),
         (["--amax", "-3"], "error: --amax: '-3' is not a bound > 0 m/s^2"),
-        (["--tau", "x"], "error: --tau: 'x' is not a percentage >= 0"),
+        (["--tau", "x"], "error: ampt compare: Invalid value for '--tau': Input should be a valid number, unable to "
+                         "parse string as a number (see ampt compare --help)"),  # the shared --tau (cli/options.py)
         (["--set", "baselines.vmx=1"], "error: command line: baselines.vmx: unknown key (expected one of: vmax, amax)"),
         (["--set", "baselines.amax=0"], "error: command line: baselines.amax: 0 is not positive (expected an acceleration > 0 m/s^2)"),
     ],

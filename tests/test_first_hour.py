@@ -263,17 +263,13 @@ def test_the_readme_defines_diverged_as_the_table_uses_it():
 
 # --- 7. help and argument checks ----------------------------------------------------------------------------
 def _verbs() -> list[list[str]]:
-    import click
-
     from typer.main import get_command
 
     root = get_command(app)
     out = []
     for name, cmd in root.commands.items():
-        if isinstance(cmd, click.Group):
-            out += [[name, sub] for sub in cmd.commands]
-        else:
-            out.append([name])
+        subs = getattr(cmd, "commands", None)  # a group (typer vendors its own click)
+        out += [[name, sub] for sub in subs] if subs else [[name]]
     return out
 
 
@@ -548,3 +544,13 @@ def test_undecided_boxes_are_faint_outlines(figures_runs):
     (grey,) = [c for c in ax.collections if c.get_gid() == "undecided_boxes"]
     assert np.all(grey.get_facecolors()[:, 3] == 0.0)
     assert np.all(grey.get_edgecolors()[:, 3] <= 0.25)
+
+
+def test_calibrate_words_the_3rpr_bound_in_f_max(capsys):
+    from ampt_cli.cli.calibrate_cmd import _print
+
+    data = {"log": "x.csv", "tolerance": 0.5, "effort_max": "f_max", "range": [0, 40],
+            "min_not_empty": {"tau": 0, "empty_at": None}, "success_ranges": [], "runs": 1, "rounds": 1,
+            "seconds": 0.1, "verdicts": []}
+    _print(data)
+    assert "ετ in % of f_max" in capsys.readouterr().out

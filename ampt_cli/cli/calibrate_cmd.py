@@ -28,7 +28,8 @@ def _verdict(v: str | None) -> Text:
 
 def _print(data: dict) -> None:
     out = Console()
-    t = Table(title=f"{data['log']}: ετ in % of tau_max, to ± {data['tolerance']:g}", show_header=False,
+    t = Table(title=f"{data['log']}: ετ in % of {data.get('effort_max', 'tau_max')}, to ± {data['tolerance']:g}",
+              show_header=False,
               title_justify="left")
     m = data["min_not_empty"]
     lo, hi = data["range"]

@@ -108,6 +108,11 @@ def stream(
         s = result.summary
         Console().print(f"{s['verdict']}: {s['reason'] or 'certified'} (final mode {s['final_mode']:+d}, "
                         f"{s['steps']} steps)", markup=False)
+        from ampt_cli.cli.hints import next_steps
+
+        hint = next_steps(s, str(follow) if follow is not None else "LOG")
+        if hint is not None:
+            Console().print(f"try next: {hint}", markup=False)
     raise typer.Exit(EXIT_CODES.get(result.verdict, EXIT_CODES["diverged"]))
 
 

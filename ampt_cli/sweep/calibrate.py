@@ -60,6 +60,7 @@ class Calibration:
     rounds: int
     seconds: float
     boundaries: list[dict] = field(default_factory=list)
+    effort_max: str = "tau_max"  # what ετ is a share of: tau_max (motors), f_max (linear actuators)
 
     def _points(self) -> list[tuple[float, str]]:
         return sorted(self.verdicts.items())
@@ -101,6 +102,7 @@ class Calibration:
             "tolerance": self.tolerance,
             "range": [self.lo, self.hi],
             "grid": self.grid,
+            "effort_max": self.effort_max,
             "min_not_empty": self.min_not_empty,
             "success_ranges": self.success_ranges,
             "boundaries": self.boundaries,
@@ -212,5 +214,5 @@ def calibrate(
     return Calibration(
         log=str(log), config=cfg.source, tolerance=float(tolerance), lo=float(lo), hi=float(hi), grid=int(grid),
         verdicts=verdicts, runs=len(verdicts), rounds=rounds, seconds=time.perf_counter() - t0,
-        boundaries=boundaries,
+        boundaries=boundaries, effort_max="f_max" if cfg.log.joint_kind == "prismatic" else "tau_max",
     )
