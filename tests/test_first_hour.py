@@ -554,3 +554,9 @@ def test_calibrate_words_the_3rpr_bound_in_f_max(capsys):
             "seconds": 0.1, "verdicts": []}
     _print(data)
     assert "ετ in % of f_max" in capsys.readouterr().out
+
+
+def test_sweep_warns_for_an_implausible_level(tmp_path):
+    r = runner.invoke(app, ["sweep", str(tmp_path / "none.csv"), "--tau", "5,250", "--out", str(tmp_path / "s")])
+    warned = [ln for ln in r.stderr.splitlines() if ln.startswith("warning: --tau: 250 %")]
+    assert len(warned) == 1, r.stderr
