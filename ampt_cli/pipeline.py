@@ -86,6 +86,10 @@ def prepare_run(
     dom = DomainSource(rec.time, rec.q, rec.tau, e, eps_tau, cfg.uncertainty.torque_window,
                        gaps=rec.gaps, period=float(cfg.sampling.period[1]))  # wider domains across dropped samples
     q0 = Interval(rec.q[0]) + e
+    from ampt_cli.config.poses import check_pairs
+
+    check_pairs(x0, "x0", cfg.robot.kind)  # the library's arguments: the options' check (config/poses.py)
+    check_pairs(v0, "v0", cfg.robot.kind)
     x_box = _box(x0 if x0 is not None else cfg.initial.pose, "initial.pose", cfg.source)
     v_box = _box(v0 if v0 is not None else cfg.initial.velocity, "initial.velocity", cfg.source)
     from ampt_cli.preflight import check_assemblable  # shared with `config check`
@@ -174,6 +178,8 @@ def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds:
 
 def need_log_file(log: Path) -> None:
     """A one-line error unless ``log`` is an existing file."""
+    if log.is_dir():
+        raise InputError(f"{log}: is a folder, expected a recording file (.csv, .parquet, .mat)")
     if not log.is_file():  # before the reader, whose open() would raise a bare OSError
         raise InputError(f"{log}: no such recording file")
 

@@ -13,7 +13,8 @@ from rich.table import Table
 from rich.text import Text
 
 from ampt_cli.cli.options import (
-    CONFIG_OPTION, DPI_OPTION, JSON_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, VAR_OPTION, run_cli, with_var,
+    CONFIG_OPTION, DPI_OPTION, JSON_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, V0_OPTION, VAR_OPTION, X0_OPTION, run_cli,
+    tracking_overrides,
 )
 from ampt_cli.errors import InputError
 
@@ -52,7 +53,7 @@ def _footer(data: dict) -> str:
     rate = data["runs_per_second"]
     where = data["scheduler"] or f"{data['workers']} worker(s)"
     return (
-        "columns: ετ in % of tau_max; ✓ success, × diverged, ∅ empty, ! unreadable\n"
+        f"columns: ετ in % of {data.get('effort_max', 'τmax').replace('τmax', 'tau_max')}; ✓ success, × diverged, ∅ empty, ! unreadable\n"
         f"{data['tracked']} run(s) tracked in {data['seconds']:.1f} s"
         + (f" ({rate:.2f} runs/s, {where}, chunks of {data['chunk_size']})" if rate else "")
         + (f", {data['resumed']} resumed" if data["resumed"] else "")
@@ -70,6 +71,8 @@ def sweep(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", metavar="ADDRESS", help="Send the chunks to this Dask scheduler instead (needs ampt\\[dask])."),
     resume: bool = typer.Option(False, "--resume", help="Skip the runs already saved in --out (after an interruption)."),
     chunk: Optional[int] = typer.Option(None, "--chunk", help="Runs per batch (default: eight chunks per worker, at most 64)."),
+    x0: Optional[str] = X0_OPTION,
+    v0: Optional[str] = V0_OPTION,
     set_: Optional[list[str]] = SET_OPTION,
     var: Optional[str] = VAR_OPTION,
     as_json: bool = JSON_OPTION,
@@ -85,11 +88,17 @@ def sweep(
     Exit status 0, or 2 with one line on stderr for a bad input or a
     recording that could not be read (the others are still tracked).
     """
-    from ampt_cli.config import parse_overrides
     from ampt_cli.sweep import run_sweep
 
     if workers is not None and workers < 1:
         raise InputError(f"--workers: {workers} is not a number of processes >= 1")
+    from ampt_cli.cli.options import warn_tau
+
+    for level in tau.split(","):  # the levels themselves are parsed (and refused) by run_sweep
+        try:
+            warn_tau(float(level))
+        except ValueError:
+            pass
     if chunk is not None and chunk < 1:
         raise InputError(f"--chunk: {chunk} is not a number of runs >= 1")
     console = Console(stderr=True)
@@ -114,7 +123,7 @@ def sweep(
             scheduler=scheduler,
             resume=resume,
             chunk=chunk,
-            overrides=with_var(parse_overrides(set_), var),
+            overrides=tracking_overrides(set_, var, x0=x0, v0=v0),
             on_start=lambda todo, done: bar.update(task, total=todo, completed=0),
             on_progress=lambda done: bar.update(task, completed=done),
             plot_dpi=dpi,

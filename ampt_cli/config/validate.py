@@ -35,6 +35,7 @@ from ampt_cli.config.schema import (
     UncertaintySettings,
 )
 from ampt_cli.interval.constants import enclose_decimal
+from ampt_cli.errors import ConfigError
 
 __all__ = [
     "Origins",
@@ -225,13 +226,34 @@ def _uncertainty(r: Reader, tables: Mapping, kind: str, layout: RobotLayout) -> 
     return UncertaintySettings(float(pct), force, window, moment)
 
 
-def _initial(r: Reader, tables: Mapping, layout: RobotLayout) -> InitialSettings:
+def _wrong_box_size(r: Reader, path: tuple[str, ...], kind: str, got: int) -> None:
+    """A start box of the wrong size from an option, or from an overlay made for the other robot: their own
+    line (config/poses.py); otherwise the generic array message follows."""
+    from ampt_cli.config.poses import POSE_NAMES, ROBOT_CONFIGS, ROBOT_NAMES, pairs_message, robot_fitting
+
+    where = r.label(path)
+    if where.startswith("--"):  # --x0, --v0: the options' own message
+        raise ConfigError(pairs_message(where, kind, got))
+    names = POSE_NAMES[kind]
+    other = robot_fitting(got, kind)
+    key = ".".join(path)
+    if other is not None and where not in (r.main_label, "command line"):  # an overlay made for another robot
+        raise ConfigError(
+            f"{where}: {key}: {got} intervals, the pose of the {ROBOT_NAMES[other]} ({', '.join(POSE_NAMES[other])}), "
+            f"but the configuration {r.main_label} is a {ROBOT_NAMES[kind]} ({', '.join(names)}): the log's start box "
+            f"fits another robot (expected --config {ROBOT_CONFIGS[other]} for a {ROBOT_NAMES[other]} log)")
+
+
+def _initial(r: Reader, tables: Mapping, layout: RobotLayout, kind: str | None = None) -> InitialSettings:
     t = r.table(tables, ("initial",))
     boxes = {}
     for name, unit in (("pose", "m"), ("velocity", "m/s")):
         path = ("initial", name)
         what = f"[lo, hi] intervals ({unit}), one per pose coordinate"
-        rows = r.array(r.get(t, path), path, layout.pose_dim, what)
+        value = r.get(t, path)
+        if isinstance(value, list) and len(value) != layout.pose_dim and kind is not None:
+            _wrong_box_size(r, path, kind, len(value))
+        rows = r.array(value, path, layout.pose_dim, what)
         for i, row in enumerate(rows):
             # a bare number would be a point box: [0.08, 0.10] is one interval
             # written for the whole pose, not x = 0.08 and y = 0.10
@@ -434,7 +456,7 @@ def build_config(
         encoder=_encoder(r, tables, kind, layout),
         sampling=_sampling(r, tables),
         uncertainty=_uncertainty(r, tables, kind, layout),
-        initial=_initial(r, tables, layout),
+        initial=_initial(r, tables, layout, kind),
         tracker=_tracker(r, tables, layout),
         log=_log(r, tables, layout),
         baselines=_baselines(r, tables),

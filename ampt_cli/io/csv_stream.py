@@ -27,11 +27,16 @@ from ..config.schema import EncoderSettings, LogSettings
 from ..errors import LogError
 from . import checks
 from . import csv_reader as _csv
-from .columns import select_columns, wanted_columns
+from .columns import _by_name, _positional, select_columns, wanted_columns
 from .logged_units import apply_logged_units
 from .units import _check_range, check_units, counts_to_si, joint_to_si, joint_unit, si_unit, unwrap_counts
 
-__all__ = ["Sample", "CsvLineReader", "convert_values"]
+__all__ = ["Sample", "CsvLineReader", "convert_values", "HeaderMismatch"]
+
+
+class HeaderMismatch(LogError):
+    """The stream's header block does not fit the configuration (a column missing, too few columns):
+    no later line can be read either, so the stream ends at once (``ampt stream``: one line, exit 2)."""
 
 
 @dataclass(frozen=True)
@@ -102,12 +107,18 @@ def _joints(converted, labels, log: LogSettings, encoder: EncoderSettings, sourc
 
 def convert_values(t: float, joints: list[float], torques: list[float], units, time_index, indices, labels,
                    time_label, log: LogSettings, encoder: EncoderSettings, source: str, row: int,
-                   unwrap: _Unwrap) -> Sample:
-    """One row's selected values in SI units, by the batch reader's own conversions."""
+                   unwrap: _Unwrap, notes: list[str] | None = None) -> Sample:
+    """One row's selected values in SI units, by the batch reader's own conversions.
+
+    ``notes`` receives the warnings of the conversion (a units row's ``deg -> rad``), as ``read_recording``
+    lists them for a file.
+    """
     nj = len(joints)
     signals = tuple(np.array([v], dtype=np.float64) for v in (*joints, *torques))
-    tt, converted, _ = apply_logged_units(units, time_index, indices, np.array([t], dtype=np.float64), signals,
-                                          labels, time_label, nj, log, source)
+    tt, converted, said = apply_logged_units(units, time_index, indices, np.array([t], dtype=np.float64), signals,
+                                             labels, time_label, nj, log, source)
+    if notes is not None:
+        notes.extend(w for w in said if w not in notes)
     saved = (list(unwrap.last_raw), list(unwrap.last_unwrapped), list(unwrap.extremes))
     here = lambda i: f"row {row}"  # noqa: E731
     try:
@@ -149,6 +160,11 @@ class CsvLineReader:
 
     def feed(self, line: str) -> list[Sample]:
         self._line += 1
+        if self._line > 1 and not line.endswith(("\n", "\r")) and line.strip(" \t,;"):
+            # the sources give every line with its break but a last one cut off (end of input, or --follow
+            # stopped mid-write): a number cut off is not data (docs/log-formats.md), as in a file
+            raise LogError(f"{self.source}: row {self._line}: the last line has no line break "
+                           f"({line[:40]!r}): cut off mid-write? dropped, not tracked")
         line = line.rstrip("\r\n")
         if not self._ready:
             self._head.append(line)
@@ -170,6 +186,13 @@ class CsvLineReader:
         """Read the header block with the batch reader; the first data row is its one row."""
         text = "\n".join(self._head) + "\n"
         table = _csv.read_csv_table(None, self.source, header=self.log.header, data=text.encode("utf-8"))
+        try:  # the header against the configuration's columns: a mismatch holds for every later line too
+            found = _by_name(table, self.wanted, table.soft_names) if table.names is not None else None
+            if found is None:
+                _positional(table, self.wanted)
+        except LogError as exc:
+            raise HeaderMismatch(f"{exc} (the header does not fit the configuration's [log] columns: "
+                                 "the stream ends)") from None
         sel = select_columns(table, self.wanted)
         self._delim = _csv._sniff(text)
         self._dc = self._delim == ";"
@@ -183,7 +206,8 @@ class CsvLineReader:
         t = float(sel.time[0])
         vals = [float(s[0]) for s in sel.signals]
         return [convert_values(t, vals[:nj], vals[nj:], self._units, sel.time_index, sel.indices, sel.labels,
-                               sel.time_label, self.log, self.encoder, self.source, self._line, self._unwrap)]
+                               sel.time_label, self.log, self.encoder, self.source, self._line, self._unwrap,
+                               self.warnings)]  # the unit conversions, once: the summary's warnings
 
     def _number(self, cells: list[str], j: int, label: str, row: int) -> float:
         if j >= len(cells):

@@ -165,7 +165,7 @@ def read_recording(
     if mat_var is not None and not isinstance(mat_var, str):
         raise InputError(f"override mat_var: expected a variable name, got {mat_var!r}")
     if not os.path.isfile(path):
-        what = "is a folder, not a recording file" if os.path.isdir(path) else "no such recording file"
+        what = "is a folder, expected a recording file (.csv, .parquet, .mat)" if os.path.isdir(path) else "no such recording file"
         raise LogError(f"{source}: {what}")
     try:
         fmt = detect_format(path)
@@ -199,6 +199,14 @@ def read_recording(
     if gap_line is not None:
         warnings.append(gap_line)
     warnings += checks.saturation_warnings(tau, wanted.torques, tau_max, log.joint_kind)
+    if table.notes:  # a cut-off last line, dropped: said on stderr too (every verb)
+        import warnings as _warnings
+
+        from ..errors import AmptWarning
+
+        for note in table.notes:
+            _warnings.warn(note, AmptWarning, stacklevel=2)
+        warnings = [*table.notes, *warnings]
     n = t.size
     return Recording(
         path=os.fsdecode(os.fspath(path)),
