@@ -236,12 +236,18 @@ def _table(summary: dict, capsys) -> str:
 
 def test_both_modes_remaining_shows_each_mode_and_the_next_step(bounce_summary, capsys):
     assert bounce_summary["reason"].startswith("both assembly modes remain consistent")
-    text = _table(bounce_summary, capsys)
+    # without the tracker's limit: the generic hint
+    generic = {k: v for k, v in bounce_summary.items() if k != "limit"}
+    text = _table(generic, capsys)
     widths = {b["mode"]: b["pose_width"] * 1000 for b in bounce_summary["branches"]}
     assert f"pose box per mode +1: {widths[1]:.2f} mm" in text
     assert f"-1: {widths[-1]:.2f} mm" in text
     assert "largest pose box" not in text  # the hull is no longer the headline
     assert f"ampt calibrate {bounce_summary['log']}" in text and "lower --tau" in text
+    # the tracker's own limit (tracker/limit.py) says this close bounce is undecidable, and the hint follows it
+    assert bounce_summary["limit"]["kind"] == "undecidable"
+    text = _table(bounce_summary, capsys)
+    assert "no sound method" in text and "a lower --tau will not" in text
 
 
 def test_the_tracker_s_limit_is_shown_and_chooses_the_hint(bounce_summary, capsys):
