@@ -30,8 +30,15 @@ ONE_BOX = {"tracker": {"max_boxes": 1}}
 
 
 def _log(key: str, recordings: Path) -> Path:
+    """The shipped sample logs, and the simulated cases pinned as files in golden/sim.
+
+    The simulated cases are no longer made by this session's simulator: its
+    floats moved with the environment (a dependency's release), so the same
+    seed gave other recordings and the digests failed on the tracker's
+    behalf.  ``onebox.json`` ``sim_recordings`` says where their digests come from.
+    """
     where, stem = key.split("|")[0].split("/")
-    return (ROOT / "sample_logs" if where == "sample_logs" else recordings) / f"{stem}.csv"
+    return (ROOT / "sample_logs" if where == "sample_logs" else HERE / "golden" / "sim") / f"{stem}.csv"
 
 
 def _check(key: str, recordings: Path, backend: str | None = None) -> None:
