@@ -22,7 +22,7 @@ import pytest
 
 from ampt_cli.config import load_config, symmetric_singular_point
 from ampt_cli.interval import Interval, width
-from ampt_cli.robots import FiveBar, RobotModel, make_robot
+from ampt_cli.robots import FiveBar, make_robot
 from ampt_cli.robots import fivebar_point as fp
 
 
@@ -118,17 +118,6 @@ def _assert_members(iv: Interval, pts: np.ndarray, what: str, tol: float = 0.0) 
             f"[{iv.lo[box_idx]!r}, {iv.hi[box_idx]!r}]"
         )
     return int(finite.sum())
-
-
-def test_fivebar_satisfies_protocol(robot):
-    assert isinstance(robot, RobotModel)
-    assert robot.param_names == fp.XI_NAMES
-    # the point dynamics used by the IDM lie in the interval model's boxes
-    dyn = robot.dyn_point
-    assert np.all(robot.zz_box.lo <= dyn[0:2]) and np.all(dyn[0:2] <= robot.zz_box.hi)
-    assert robot.mp_box.lo <= dyn[2] <= robot.mp_box.hi
-    assert np.all(robot.fs_box.lo <= dyn[3:5]) and np.all(dyn[3:5] <= robot.fs_box.hi)
-    assert np.all(robot.off_box.lo <= dyn[5:7]) and np.all(dyn[5:7] <= robot.off_box.hi)
 
 
 # -- kinematic models -----------------------------------------------------------

@@ -53,9 +53,6 @@ class RobotModel(Protocol):
     def jac_q(self, x: Interval, q: Interval, xi: Interval) -> Interval:
         """B = ∂f/∂q, ``(..., n, m)`` (eq. 6)."""
 
-    def jac_params(self, x: Interval, q: Interval, xi: Interval) -> Interval:
-        """∂f/∂ξ, ``(..., n, p)`` (for the centred form of the contraction)."""
-
     def jac_q_dot(self, x: Interval, q: Interval, xi: Interval, dq: Interval) -> Interval:
         """B·dq, ``(..., n)`` (robots with a sparse B do it cheaper than a matvec)."""
 
@@ -69,11 +66,6 @@ class RobotModel(Protocol):
         self, x: Interval, q: Interval, qd: Interval, qdd: Interval, tau: Interval, xi: Interval, platform_force: float
     ) -> Interval:
         """ẍ from the direct dynamic model that stays finite at Type 2 singularities (eq. 39)."""
-
-    def ddm_vel(
-        self, x: Interval, v: Interval, q: Interval, qd: Interval, tau: Interval, xi: Interval, platform_force: float
-    ) -> Interval:
-        """ẍ from the dynamic model with q̈ eliminated through FKM2 (Appendix A)."""
 
     def hc4_lce(self, x: Interval, q: Interval, xi: Interval) -> Interval:
         """Forward-backward contraction of the pose box with f = 0 (HC4revise)."""
@@ -104,6 +96,10 @@ class RobotModel(Protocol):
 # A robot may also give ``pose_names`` (step-table columns), ``pose_scale`` (m per unit of each pose
 # coordinate, for widths), ``pose_units``, ``joint_unit``, ``effort_unit`` and
 # ``platform_bounds(force, moment)``; the functions below read them for the reports.
+# Optional analysis members, which the tracker never calls (the five-bar has them, the 3-RPR not):
+# ``jac_params(x, q, xi)`` (∂f/∂ξ, ``(..., n, p)``; the contraction's centred form uses
+# ``lce_sensitivity``) and ``ddm_vel(x, v, q, qd, tau, xi, platform_force)`` (ẍ with q̈ eliminated
+# through FKM2, Appendix A; ``ampt model accel`` reports it where a robot has it).
 
 
 def pose_units(robot) -> tuple[str, ...]:
