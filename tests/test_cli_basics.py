@@ -120,13 +120,36 @@ def _commands(group, prefix=()):
         yield from _commands(cmd, (*prefix, name))
 
 
+def _flat(text: str) -> str:
+    """Help text without the panels' borders and line wrapping: one space between words."""
+    return " ".join(text.replace("│", " ").replace("╭", " ").replace("╰", " ").split())
+
+
 def test_every_command_has_help():
+    """``ampt VERB --help`` shows the verb's usage line, its help text, and names every option,
+    argument and sub-command it has (read from the click command itself, so a new option is covered)."""
     commands = list(_commands(get_command(app)))
     assert ("config", "check") in [path for path, _ in commands]
+    assert {("track",), ("sweep",), ("batch",), ("stream",), ("compare",), ("calibrate",)} <= {p for p, _ in commands}
     for path, cmd in commands:
-        assert (cmd.help or cmd.short_help or "").strip(), f"ampt {' '.join(path)} has no help text"
+        verb = f"ampt {' '.join(path)}"
+        text = (cmd.help or cmd.short_help or "").strip()
+        assert text, f"{verb} has no help text"
         result = runner.invoke(app, [*path, "--help"])
-        assert result.exit_code == 0, f"ampt {' '.join(path)} --help failed"
+        assert result.exit_code == 0, f"{verb} --help failed"
+        out = result.stdout
+        assert f"Usage: {verb} " in out, f"{verb} --help: no usage line"
+        first = " ".join(text.split("\n\n")[0].split()[:6])
+        assert first in _flat(out), f"{verb} --help does not show its help text {first!r}"
+        for param in cmd.params:
+            if param.param_type_name == "option":
+                if not param.hidden:
+                    assert any(opt in out for opt in param.opts), f"{verb} --help does not name {param.opts}"
+            else:
+                assert param.name in out, f"{verb} --help does not name its argument {param.name}"
+        for sub in getattr(cmd, "commands", {}):
+            assert sub in out, f"{verb} --help does not list its sub-command {sub}"
+        assert "--help" in out
 
 
 def test_installed_entry_point_error_line(write_file):

@@ -43,8 +43,17 @@ def test_usage_errors_are_one_line(args, needles):
 
 
 def test_help_and_version_still_exit_0():
-    assert runner.invoke(app, ["track", "--help"]).exit_code == 0
-    assert runner.invoke(app, ["--version"]).exit_code == 0
+    """The usage-error handling leaves --help and --version alone: exit 0, their text on stdout, no stderr."""
+    from ampt_cli import __version__
+
+    res = runner.invoke(app, ["track", "--help"])
+    assert res.exit_code == 0 and res.stderr == ""
+    assert "Usage: ampt track [OPTIONS]" in res.stdout
+    for needle in ("--config", "--tau", "--x0", "--out", "--json", "--method", "log"):
+        assert needle in res.stdout, needle
+    res = runner.invoke(app, ["--version"])
+    assert res.exit_code == 0 and res.stderr == ""
+    assert res.stdout.strip() == f"ampt {__version__}"
 
 
 @pytest.mark.parametrize("value", ["inf", "-inf", "nan", "-1"])
