@@ -16,10 +16,13 @@ import math
 import os
 import sys
 from collections import Counter, defaultdict
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from ampt_cli import interval as iv
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
@@ -67,7 +70,6 @@ def _collect():
 
 
 RUN, SKIPPED, COUNTS = _collect()
-RATIOS: list[tuple[str, float]] = []  # (ident, width ours / width reference) for set-valued results
 
 
 def _bounds(x):
@@ -88,10 +90,6 @@ def _check_interval(st, ours):
     assert lo <= ref.lo and ref.hi <= hi, (
         f"{st.text}: ours [{lo!r}, {hi!r}] does not contain reference [{ref.lo!r}, {ref.hi!r}]"
     )
-    if math.isfinite(ref.hi - ref.lo):
-        # width ratio, with one ulp of the reference as the floor (point results)
-        floor = max(math.ulp(max(abs(ref.lo), abs(ref.hi))), ref.hi - ref.lo)
-        RATIOS.append((st.ident, 1.0 if (lo, hi) == (ref.lo, ref.hi) else (hi - lo) / floor))
 
 
 def _check_number(st, kind, ours, arg):
@@ -130,31 +128,123 @@ def test_vector_inventory():
     assert set(itl.OPS) <= ops, f"ops in the table but never exercised: {set(itl.OPS) - ops}"
 
 
-def _max_per_op() -> dict[str, float]:
-    out: dict[str, float] = {}
-    for ident, r in RATIOS:
-        op = ident.rsplit(":", 1)[-1]
-        out[op] = max(out.get(op, 0.0), r)
-    return out
+# ---------------------------------------------------------------- width ratios
+# How far outside the reference ours may lie, per op, derived from how each op rounds
+# (ampt_cli/interval/_round.py): exact ops round nothing; an op that is one IEEE operation
+# per bound (correctly rounded: in round-to-nearest within one ulp of the exact value, on the
+# reference's side or one float beyond it) then steps one ulp outward, so each bound is at
+# most one float outside the reference's; sin/cos move the libm value TRIG_ULPS outward, and
+# libm is within TRIG_ULPS of the exact value (the soundness assumption), so at most
+# 2 * TRIG_ULPS floats outside.  The reverse ops and ``sign`` (set-valued at 0 on purpose,
+# docs/robot-model.md) have no such bound: they are checked for containment only.
+EXACT_OPS = {"pos", "neg", "abs", "min", "max", "intersection", "convexHull"}
+ONE_ROUNDING_OPS = {"add", "sub", "mul", "div", "recip", "sqr", "sqrt"}
+TRIG_OPS = {"sin", "cos"}
+_FMAX = sys.float_info.max
 
 
+def _exact_floats(token: str) -> bool:
+    """The literal's bounds are floats as written (no outward rounding of a decimal input)."""
+    lit = itl.parse_interval(token)
+    if lit.empty:
+        return True
+    body = token.strip()[1:].split("]")[0]
+    parts = [p.strip() for p in body.split(",")]
+    if len(parts) == 1 and parts[0].lower() == "entire":
+        return True
+    values = [itl.parse_number(p) for p in parts]
+    return all(isinstance(v, float) or Fraction(float(v)) == v for v in values)
+
+
+def _floats_outside(ours: float, ref: float, towards: float) -> int:
+    """How many floats ``ours`` lies beyond ``ref`` in the direction ``towards`` (0 when inside)."""
+    n, x = 0, ref
+    while x != ours and n < 1000:
+        if (towards < 0 and ours > x) or (towards > 0 and ours < x):
+            return 0  # ours is inside
+        x = math.nextafter(x, towards)
+        n += 1
+    return n
+
+
+def _allowed_floats(st) -> int | None:
+    """Floats allowed outside each reference bound, or None where no bound is derived."""
+    if st.op in EXACT_OPS:
+        return 0
+    if st.op in ONE_ROUNDING_OPS:
+        if not all(_exact_floats(a) for a in st.args):
+            return None  # a decimal input is itself widened one float outward before the op
+        if st.op in ("div", "recip"):
+            d = itl.parse_interval(st.args[-1])
+            if not d.empty and d.lo <= 0 <= d.hi:
+                return None  # a divisor holding 0: a half-line or the whole line (arithmetic.div)
+        return 1
+    if st.op in TRIG_OPS:
+        a = itl.parse_interval(st.args[0])
+        return None if a.empty or max(abs(a.lo), abs(a.hi)) >= 2.0**40 else 2 * iv.TRIG_ULPS
+    return None
+
+
+def _width_ratios():
+    """Every set-valued vector with a bounded, non-empty reference: (statement, lo, hi, ref, ratio)."""
+    rows = []
+    for p in RUN:
+        st = p.values[0]
+        kind, call = itl.OPS[st.op]
+        if kind != "interval":
+            continue
+        ref = itl.parse_interval(st.results[0])
+        if ref.empty or not math.isfinite(ref.hi - ref.lo):
+            continue
+        with np.errstate(all="ignore"):
+            lo, hi = _bounds(call(*[itl.make_interval(a) for a in st.args]))
+        # width ratio, with one ulp of the reference as the floor (point results)
+        floor = max(math.ulp(max(abs(ref.lo), abs(ref.hi))), ref.hi - ref.lo)
+        rows.append((st, lo, hi, ref, 1.0 if (lo, hi) == (ref.lo, ref.hi) else (hi - lo) / floor))
+    return rows
+
+
+@pytest.mark.skipif(not RUN, reason=ABSENT)
 def test_width_ratio_log(request):
-    """Summary of the width ratios (ours / reference); printed with ``-s`` or on failure.
+    """Width of ours against the reference, over every bounded set-valued vector (computed here, so
+    it does not depend on which tests ran before): each op within its derived bound (above); the
+    summary is printed with ``-s`` and kept in the junit properties."""
+    rows = _width_ratios()
+    ops = {st.op for st, *_ in rows}
+    interval_ops = {op for op, (kind, _) in itl.OPS.items() if kind == "interval"}
+    missing = (EXACT_OPS | ONE_ROUNDING_OPS | TRIG_OPS) - ops
+    assert not missing, f"no bounded set-valued vector for {sorted(missing)}"
+    bounded: Counter = Counter()
+    for st, lo, hi, ref, ratio in rows:
+        assert lo <= ref.lo and ref.hi <= hi and ratio >= 0.5, f"{st.text}: [{lo!r}, {hi!r}] vs [{ref.lo!r}, {ref.hi!r}]"
+        k = _allowed_floats(st)
+        if k is None:
+            continue
+        bounded[st.op] += 1
+        if k == 0:
+            assert (lo, hi) == (ref.lo, ref.hi), f"{st.text}: exact op gave [{lo!r}, {hi!r}]"
+            continue
+        # one outward step from ±max float overflows to ±inf (sound, and the only unbounded case)
+        if not (ref.lo == -_FMAX and lo == -math.inf):
+            assert _floats_outside(lo, ref.lo, -math.inf) <= k, f"{st.text}: lo {lo!r} more than {k} floats below {ref.lo!r}"
+        if not (ref.hi == _FMAX and hi == math.inf):
+            assert _floats_outside(hi, ref.hi, math.inf) <= k, f"{st.text}: hi {hi!r} more than {k} floats above {ref.hi!r}"
+    unbounded = (EXACT_OPS | ONE_ROUNDING_OPS | TRIG_OPS) - set(bounded)
+    assert not unbounded, f"no vector checked against a derived bound for {sorted(unbounded)}"
 
-    Runs after the vectors in file order; with ``-p no:randomly`` style plugins
-    absent pytest keeps definition order.
-    """
-    if not RATIOS:
-        pytest.skip("no set-valued vectors ran in this session")
-    finite = [r for _, r in RATIOS if math.isfinite(r)]
-    widened = sorted(((r, i) for i, r in RATIOS if r > 1.0), reverse=True)
+    widened = sorted(((r, st.ident) for st, *_, r in rows if r > 1.0), reverse=True)
+    finite = [r for *_, r in rows if math.isfinite(r)]
+    per_op: dict[str, float] = {}
+    for st, *_, r in rows:
+        per_op[st.op] = max(per_op.get(st.op, 0.0), r)
     lines = [
         f"ITF1788: {COUNTS['run']} run, {COUNTS['skipped: decorated']} decorated skipped, "
         f"{COUNTS['skipped: op not offered']} not-offered skipped",
-        f"width ratio over {len(RATIOS)} set-valued results: {sum(r == 1.0 for _, r in RATIOS)} identical, "
-        f"{len(widened)} wider; max finite ratio {max(finite):.3g}",
+        f"width ratio over {len(rows)} bounded set-valued results ({len(interval_ops & ops)} ops, {sum(bounded.values())} under a "
+        f"derived bound): {sum(r == 1.0 for *_, r in rows)} identical, {len(widened)} wider; "
+        f"max finite ratio {max(finite):.3g}",
         "widest: " + ", ".join(f"{i} ({r:.3g})" for r, i in widened[:10]),
-        "max ratio per op: " + ", ".join(f"{op} {r:.3g}" for op, r in sorted(_max_per_op().items())),
+        "max ratio per op: " + ", ".join(f"{op} {r:.3g}" for op, r in sorted(per_op.items())),
     ]
     print("\n" + "\n".join(lines))
     request.node.user_properties.append(("itf1788_summary", " | ".join(lines)))
