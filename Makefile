@@ -1,6 +1,7 @@
 # ampt: set-up and everyday jobs.  Everything runs inside .venv (created on demand).
 #   make demo   install, then run scripts/demo.sh (the main job)
-#   make test   install, then run the test suite
+#   make test   install, then run the whole test suite on every core (pytest-xdist; CI runs this)
+#   make test-fast  the fast tier only (pytest -m "not slow", under 2 min): while editing
 #   make bench  install, then run every bench/*.py
 #   make clean  remove caches and build leftovers (distclean: the venv too)
 
@@ -12,13 +13,20 @@ INSTALLED := $(VENV)/.installed
 # The main job; edit the script, not this file.
 DEMO_SCRIPT := scripts/demo.sh
 
-.PHONY: demo test bench install clean distclean
+# pytest-xdist workers for make test / test-fast: auto = one per core; TEST_WORKERS=0 runs in one process
+TEST_WORKERS ?= auto
+PYTEST_XDIST := -n $(TEST_WORKERS)
+
+.PHONY: demo test test-fast bench install clean distclean
 
 demo: $(INSTALLED)
 	AMPT="$(BIN)/ampt" bash $(DEMO_SCRIPT)
 
 test: $(INSTALLED)
-	$(BIN)/pytest
+	$(BIN)/pytest $(PYTEST_XDIST)
+
+test-fast: $(INSTALLED)
+	$(BIN)/pytest $(PYTEST_XDIST) -m "not slow"
 
 bench: $(INSTALLED)
 	@set -e; for f in bench/*.py; do \

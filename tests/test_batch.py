@@ -107,6 +107,7 @@ def test_bad_expectation_file_is_one_line(tmp_path, text, message):
     assert res.exit_code == 2 and res.stderr.splitlines() == [f"error: {path}: {message}"]
 
 
+@pytest.mark.slow  # a process pool of 2 workers, each loading the kernels (docs/testing.md)
 def test_batch_mismatch_and_corrupt_log_fail_with_junit_and_equal_track(folder, tmp_path):
     expect = _write(tmp_path, """
 [[expect]]

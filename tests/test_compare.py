@@ -150,6 +150,7 @@ def test_cli_json_equals_to_dict(results, monkeypatch):
     assert json.loads(res.stdout) == json.loads(json.dumps(r.to_dict()))
 
 
+@pytest.mark.slow  # every method with figures (docs/testing.md)
 def test_cli_real_run_with_plot(results, tmp_path):
     log = SAMPLES / "inside_v0779.csv"
     res = runner.invoke(app, ["compare", str(log), "--config", str(CONFIG), "--json", "--plot", "--out", str(tmp_path)])

@@ -52,13 +52,16 @@ def _runs(robot: str, log: Path, taus, rules: UnionRules | None = None, backend:
     return model, specs, dataclasses.replace(options, backend=backend)
 
 
+_SLOW = pytest.mark.slow  # the numpy reference: one sample case in the fast tier (docs/testing.md)
+
+
 @pytest.mark.parametrize("robot, name, rules", [
-    ("fivebar", "crossing90", UnionRules(max_boxes=1)),  # the one-box tracker
-    ("fivebar", "bounce75", UnionRules(max_boxes=1)),
-    ("3rpr", "crossing90", UnionRules(max_boxes=1)),
+    pytest.param("fivebar", "crossing90", UnionRules(max_boxes=1), marks=_SLOW),  # the one-box tracker
+    pytest.param("fivebar", "bounce75", UnionRules(max_boxes=1), marks=_SLOW),
+    pytest.param("3rpr", "crossing90", UnionRules(max_boxes=1), marks=_SLOW),
     ("3rpr", "crossing90", UnionRules(max_boxes=16)),
-    ("3rpr", "bounce75", UnionRules(max_boxes=16)),
-    ("3rpr", "crossback", UnionRules(max_boxes=4, split_width=0.003)),  # the cap merges often
+    pytest.param("3rpr", "bounce75", UnionRules(max_boxes=16), marks=_SLOW),
+    pytest.param("3rpr", "crossback", UnionRules(max_boxes=4, split_width=0.003), marks=_SLOW),  # the cap merges often
 ])
 def test_compiled_runs_equal_the_numpy_reference(request, robot, name, rules):
     log = request.getfixturevalue(FIXTURES[robot]) / f"{name}.csv"
@@ -103,7 +106,7 @@ def test_off_nearest_the_kernels_stay_sound(request, robot, rounding):
             assert row[f"{c}_lo"] <= tr[c] <= row[f"{c}_hi"], f"rounding {rounding}, step {row['step']}: {c}"
 
 
-@pytest.mark.parametrize("robot", sorted(CONFIGS))
+@pytest.mark.parametrize("robot", [pytest.param(r, marks=_SLOW) if r == "3rpr" else r for r in sorted(CONFIGS)])
 def test_without_numba_auto_falls_back_to_numpy(request, robot, monkeypatch):
     log = request.getfixturevalue(FIXTURES[robot]) / "inside.csv"
     model, specs, options = _runs(robot, log, (10,))

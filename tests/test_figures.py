@@ -171,6 +171,7 @@ def test_no_crossing_zooms_on_the_widest_box_and_mode_certain_from_the_start(tmp
     assert not [line for line in figs["widths"].axes[0].get_lines() if line.get_gid() == "mode_change"]
 
 
+@pytest.mark.slow  # a 3-RPR track with figures (docs/testing.md)
 def test_3rpr_figures_use_its_pose_names_units_and_truth(tmp_path):
     log = _copy(tmp_path / "logs", SAMPLES / "3rpr", "cross_a090_v0300", truth=True)
     out = tmp_path / "out"
@@ -195,6 +196,7 @@ def test_bad_figure_options_are_one_line_errors(tmp_path):
     assert r.exit_code == 2 and "--dpi" in r.output
 
 
+@pytest.mark.slow  # compare with figures in three formats (docs/testing.md)
 def test_compare_plot_format_and_truth_over_the_boxes(tmp_path):
     log = _copy(tmp_path / "logs", SAMPLES, "cross_a090_v0779", truth=True)
     r = runner.invoke(app, ["compare", str(log), "--config", str(CONFIG), "--plot", "--plot-format", "pdf",

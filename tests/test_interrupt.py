@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from kinematic_logs import TS, write_log
 
@@ -22,6 +23,7 @@ def _default_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
+@pytest.mark.slow  # end to end through subprocesses (docs/testing.md)
 def test_sigint_exits_130_and_leaves_no_partial_file(tmp_path):
     t = np.arange(0.0, 300.0, TS)  # 5 minutes: far longer than the wait below
     x = np.stack([0.09 + 0.01 * np.sin(np.pi * t), 0.068 + 0.005 * np.sin(2 * np.pi * t)], -1)

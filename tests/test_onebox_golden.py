@@ -53,7 +53,11 @@ def test_one_box_is_the_first_round_tracker(key, recordings):
     _check(key, recordings)
 
 
-@pytest.mark.parametrize("key", sorted(k for k in GOLDEN["runs"] if k.endswith("|dynamics|10")))
+NUMPY_SAMPLE = "sample_logs/cross_a060_v0974|dynamics|10"  # the fast tier's one numpy run (docs/testing.md)
+
+
+@pytest.mark.parametrize("key", [k if k == NUMPY_SAMPLE else pytest.param(k, marks=pytest.mark.slow)
+                                 for k in sorted(GOLDEN["runs"]) if k.endswith("|dynamics|10")])
 def test_one_box_numpy_reference_is_the_first_round_tracker(key, recordings):
     """The numpy reference too (one ετ: it is slow)."""
     _check(key, recordings, backend="numpy")

@@ -50,6 +50,7 @@ def _listed(summary: dict) -> set[str]:
     return {Path(f).name for f in summary["files"].values()}
 
 
+@pytest.mark.slow  # two full tracks with figures (docs/testing.md)
 def test_second_track_leaves_nothing_of_the_first(log, tmp_path):
     out = tmp_path / "D"
     first = _track(log, out, "--plot")
@@ -92,6 +93,7 @@ def test_failed_run_keeps_the_previous_result(log, tmp_path):
     assert _names(out) == _listed(second) | {MANIFEST}
 
 
+@pytest.mark.slow  # track and compare with figures (docs/testing.md)
 def test_track_and_compare_keep_each_others_files(log, tmp_path):
     out = tmp_path / "D"
     _track(log, out, "--method", "newton")
@@ -166,7 +168,10 @@ def _closed_stdout(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.CompletedProcess(args, proc.wait(timeout=300), "", err)
 
 
-@pytest.mark.parametrize("verb", ["version", "track-json", "track-table", "sweep", "batch"])
+@pytest.mark.parametrize("verb", [  # each a subprocess: the fast tier keeps one (docs/testing.md)
+    v if v == "track-table" else pytest.param(v, marks=pytest.mark.slow)
+    for v in ["version", "track-json", "track-table", "sweep", "batch"]
+])
 def test_closed_stdout_is_exit_141_without_a_word(verb, log, tmp_path):
     args = {
         "version": ["--version"],
@@ -182,6 +187,7 @@ def test_closed_stdout_is_exit_141_without_a_word(verb, log, tmp_path):
     assert res.stderr == "", res.stderr
 
 
+@pytest.mark.slow  # end to end through subprocesses (docs/testing.md)
 def test_head_minus_one_on_a_stream(log, tmp_path):
     """``ampt stream < log | head -1``: one line read, the pipe closed, later steps end the command."""
     lines = log.read_text().splitlines(keepends=True)

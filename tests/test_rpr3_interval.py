@@ -983,6 +983,7 @@ def pose_case(draw):
     return x, xp, q, qp, xi, xip
 
 
+@pytest.mark.slow  # hypothesis search; the seeded enclosure tests of the same models stay fast (docs/testing.md)
 @PROPERTY
 @given(pose_case())
 def test_property_lce(robot, nb, case):
@@ -1040,6 +1041,7 @@ def _same_trig_cached() -> bool:
     return _TRIG[0]
 
 
+@pytest.mark.slow  # hypothesis search; the seeded enclosure tests of the same models stay fast (docs/testing.md)
 @PROPERTY
 @given(ddm_case())
 def test_property_ddm_acc(robot, nb, case):

@@ -105,10 +105,11 @@ def test_split_order_takes_undecided_and_wide_boxes_widest_first():
 # -- the two backends compute the same floats ---------------------------------------------
 @pytest.mark.parametrize(
     "name, rules, opts",
-    [
+    [  # the fast tier keeps the default rules on one crossing and the retry path (docs/testing.md)
         ("crossing45", UnionRules(max_boxes=16), {}),
-        ("bounce75", UnionRules(max_boxes=16), {}),
-        ("crossback", UnionRules(max_boxes=3, split_passes=2, split_width=0.003), {}),  # the cap merges often
+        pytest.param("bounce75", UnionRules(max_boxes=16), {}, marks=pytest.mark.slow),
+        pytest.param("crossback", UnionRules(max_boxes=3, split_passes=2, split_width=0.003), {},  # the cap merges often
+                     marks=pytest.mark.slow),
         ("crossing90", UnionRules(max_boxes=8, retry_depth=2), {"kmax": 2}),  # steps unproved: bisect and retry
     ],
 )
@@ -154,8 +155,10 @@ def _assert_truth_in_some_box(outcome, truth: pd.DataFrame, fine: pd.DataFrame) 
             assert np.all((row[lo] <= v) & (v <= row[hi])), f"{outcome.name} step {row['step']}: 1 kHz {c} leaves the step hull"
 
 
-@pytest.mark.parametrize("backend", ["numpy", "fused"])
-@pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.parametrize("name, backend", [  # the numpy reference on one case in the fast tier (docs/testing.md)
+    pytest.param(n, b, marks=[pytest.mark.slow] if b == "numpy" and n != "crossing90" else [])
+    for n in sorted(CASES) for b in ("numpy", "fused")
+])
 def test_truth_inside_the_union_at_every_step(recordings, name, backend):
     log = recordings / f"{name}.csv"
     truth, fine, _ = read_truth(log)

@@ -66,6 +66,7 @@ def test_standard_input(reference, tmp_path):
     assert not [p for p in out.iterdir() if p.name.startswith(".tmp-")], "a temporary file was left"
 
 
+@pytest.mark.slow  # an ampt stream subprocess; test_standard_input stays fast (docs/testing.md)
 def test_follow_a_file_written_line_by_line(reference, tmp_path):
     growing = tmp_path / "growing.csv"
     lines = LOG.read_text().splitlines(keepends=True)
@@ -99,6 +100,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow  # an ampt stream subprocess; test_standard_input stays fast (docs/testing.md)
 def test_udp_datagrams_on_localhost(reference, tmp_path):
     cfg = config_for_log(CONFIG, LOG, None)
     rec = read_recording(LOG, cfg.log, cfg.sampling, cfg.encoder)
@@ -120,6 +122,7 @@ def test_udp_datagrams_on_localhost(reference, tmp_path):
     assert "packet 1: 7 bytes (expected 40" in stderr
 
 
+@pytest.mark.slow  # an ampt stream subprocess; test_standard_input stays fast (docs/testing.md)
 def test_malformed_lines_are_reported_and_skipped(reference, tmp_path):
     lines = LOG.read_text().splitlines()
     bad = lines[:20] + ["0.077,abc,0.1,0.2,0.3", "not,a,number", lines[19]] + lines[20:]  # text, text, time repeats
@@ -131,6 +134,7 @@ def test_malformed_lines_are_reported_and_skipped(reference, tmp_path):
     assert any("time repeats" in line for line in err)
 
 
+@pytest.mark.slow  # an ampt stream subprocess; test_standard_input stays fast (docs/testing.md)
 def test_a_hole_in_the_sampling_ends_the_stream_with_a_summary(tmp_path):
     lines = LOG.read_text().splitlines()
     holed = lines[:40] + lines[45:]  # five samples missing: no sound step across
@@ -141,6 +145,7 @@ def test_a_hole_in_the_sampling_ends_the_stream_with_a_summary(tmp_path):
     assert res.returncode in (0, 3)
 
 
+@pytest.mark.slow  # an ampt stream subprocess; test_standard_input stays fast (docs/testing.md)
 def test_a_stalled_writer_ends_a_follow_after_idle(tmp_path):
     growing = tmp_path / "stalled.csv"
     growing.write_text("\n".join(LOG.read_text().splitlines()[:30]) + "\n")
@@ -166,6 +171,7 @@ def test_bad_options_are_one_line_exit_2(tmp_path, args, message):
     assert len(res.stderr.strip().splitlines()) == 1 and message in res.stderr
 
 
+@pytest.mark.slow  # an ampt stream subprocess; test_standard_input stays fast (docs/testing.md)
 def test_on_change_runs_the_command_with_the_new_mode(tmp_path):
     mark = tmp_path / "changes.txt"
     res = subprocess.run(_cmd("--on-change", f'echo "$AMPT_MODE $AMPT_PREVIOUS_MODE $AMPT_STEP" >> {mark}'),
@@ -178,11 +184,13 @@ def test_on_change_runs_the_command_with_the_new_mode(tmp_path):
     assert mark.read_text().split() == ["-1", "+1", "43"]
 
 
+@pytest.mark.slow  # an ampt stream subprocess; test_standard_input stays fast (docs/testing.md)
 def test_stdin_without_any_sample_is_bad_input(tmp_path):
     res = subprocess.run(_cmd(), input="time,q1,q2,tau1,tau2\n", capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert res.returncode == 2 and "no sample received" in res.stderr
 
 
+@pytest.mark.slow  # an ampt stream subprocess; test_standard_input stays fast (docs/testing.md)
 def test_a_stream_too_short_for_a_step_ends_in_strict_json(tmp_path):
     """Three samples make no step: the summary's undefined figures are null, never NaN (strict JSON)."""
     head = LOG.read_text().splitlines()[:4]  # the header and the first three samples of the recording

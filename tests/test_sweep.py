@@ -138,6 +138,7 @@ def test_interrupt_keeps_finished_runs_and_resume_skips_them(logs, singles, dext
     assert fresh.tracked == 1 and len(list((out / "parts").glob("part-*.parquet"))) == 1
 
 
+@pytest.mark.slow  # end to end through subprocesses (docs/testing.md)
 def test_ctrl_c_exits_130_and_keeps_parts(logs, dextar_toml_path, tmp_path):
     out = tmp_path / "sweep"
     ampt = Path(sys.executable).with_name("ampt")

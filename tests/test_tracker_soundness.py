@@ -66,6 +66,13 @@ ROBOTS = {
                   {"rod_mass": [0.08, 0.10], "housing_inertia": [2.0e-4, 3.0e-4]}, 1.0),
 }
 CASE_NAMES = sorted({(r, n) for r, spec in ROBOTS.items() for n in spec.cases})
+# The numpy reference is ~50 times slower than the compiled tracker: the fast tier (make test-fast) runs it on
+# this one case and every case on the compiled backend; make test runs every case on both (docs/testing.md).
+NUMPY_SAMPLE = ("fivebar", "crossing90")
+BACKEND_CASES = [
+    pytest.param(r, n, b, marks=[pytest.mark.slow] if b == "numpy" and (r, n) != NUMPY_SAMPLE else [])
+    for r, n in CASE_NAMES for b in ("numpy", "fused")
+]
 
 
 def _track(robot: str, log: Path, taus, backend="fused"):
@@ -101,8 +108,7 @@ def _assert_truth_inside(outcome, names, truth: pd.DataFrame, fine: pd.DataFrame
                 f"{outcome.name} step {row['step']}: 1 kHz {c} leaves the step enclosure"
 
 
-@pytest.mark.parametrize("backend", ["numpy", "fused"])  # the reference, and the compiled tracker
-@pytest.mark.parametrize("robot, name", CASE_NAMES)
+@pytest.mark.parametrize("robot, name, backend", BACKEND_CASES)  # the reference, and the compiled tracker
 def test_truth_inside_every_box(request, robot, name, backend):
     log = _folder(request, robot) / f"{name}.csv"
     truth, fine, doc = read_truth(log)
