@@ -54,8 +54,14 @@ def test_track_json_equals_summary_file_and_csv_format(tmp_path):
 def test_exit_status_follows_the_verdict(tmp_path):
     log = _copy(tmp_path, "bounce_a075_v0580")
     r = runner.invoke(app, ["track", str(log), "-c", str(CONFIG), "--out", str(tmp_path / "o"), "--json"])
-    verdict = json.loads(r.stdout)["verdict"]
+    printed = json.loads(r.stdout)
+    verdict = printed["verdict"]
     assert r.exit_code == {"success": 0, "diverged": 3, "empty": 4}[verdict]
+    assert json.loads((tmp_path / "o" / "summary.json").read_text())["verdict"] == verdict
+    # the bounce stays in +1 (its truth file): a certified final mode can only be +1
+    truth = json.loads((ROOT / "sample_logs" / "bounce_a075_v0580.truth.json").read_text())
+    assert truth["final_mode"] == 1 and printed["final_mode"] in (0, truth["final_mode"])
+    assert verdict != "success" or printed["final_mode"] == truth["final_mode"]
 
 
 def test_initial_box_off_the_start_pose_is_an_input_error(tmp_path):
