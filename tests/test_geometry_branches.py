@@ -103,10 +103,11 @@ def test_without_branches_the_tracker_is_unchanged(request, robot):
 
 
 @pytest.mark.parametrize("robot, name, fork, rules", [
-    ("fivebar", "crossing45", "start", None),
-    ("fivebar", "crossing90", "locus", None),
-    ("fivebar", "crossback", "start", UnionRules(max_boxes=5, split_width=0.003)),  # merges across branches
-    ("3rpr", "crossing90", "start", None),
+    ("fivebar", "crossing45", "start", None),  # the fast tier's sample of the numpy reference
+    pytest.param("fivebar", "crossing90", "locus", None, marks=pytest.mark.slow),
+    pytest.param("fivebar", "crossback", "start", UnionRules(max_boxes=5, split_width=0.003),  # merges across branches
+                 marks=pytest.mark.slow),
+    pytest.param("3rpr", "crossing90", "start", None, marks=pytest.mark.slow),
 ])
 def test_with_branches_the_compiled_tracker_equals_the_numpy_reference(request, robot, name, fork, rules):
     log = request.getfixturevalue(FIXTURES[robot]) / f"{name}.csv"
