@@ -136,6 +136,8 @@ MASS_SLACK = 0.02  # ZZ (m_a) and mp (m, I_zz) ± 2 % (findings)
 E_SAMPLES = 50  # offsets optimised around the locus passage
 BETA = 40.0  # log-sum-exp sharpness, relative to the current max need
 PENALTY = 10.0  # added to ε for an infeasible hypothesis (FK without solution)
+FIVEBAR_CORNER = (-1, -1, 1, 1, -1, -1, 1)  # scaled ξ: proximal low, distal high, d low, δ1 −4, δ2 +4 mrad
+FEAS_TOL = 1e-3  # infeasibility (in count_len units: 10 nm five-bar, 1 nm 3-RPR) taken as feasible
 
 
 def kernel_shapes(max_span: int = 32) -> list[tuple[int, int]]:
@@ -511,7 +513,7 @@ def search(win: Windows, sigma, free_k, starts, fold_pen=None, maxiter=150, poli
         if fold_pen is not None:
             xi, e = unpack(res.x)
             infeas += float(fold_pen(xi, e)[0])
-        results.append({"eps": eps if infeas <= 1e-9 else math.inf, "raw": eps, "infeasible": infeas,
+        results.append({"eps": eps if infeas <= FEAS_TOL else math.inf, "raw": eps, "infeasible": infeas,
                         "nit": int(res.nit), "xi": ad.xi_of(res.x[:len(ad.xi_mid)]).tolist(), "z": res.x})
     # polish the best start with every kernel shape in the objective
     best = min(results, key=lambda r: (r["infeasible"] > 1e-9, r["raw"]))
@@ -522,7 +524,7 @@ def search(win: Windows, sigma, free_k, starts, fold_pen=None, maxiter=150, poli
     if fold_pen is not None:
         xi, e = unpack(res.x)
         infeas += float(fold_pen(xi, e)[0])
-    if infeas <= 1e-9 and eps < best["raw"]:
+    if infeas <= FEAS_TOL and eps < best["raw"]:
         best["eps"], best["raw"], best["polished"] = eps, eps, True
         best["xi"] = ad.xi_of(res.x[:len(ad.xi_mid)]).tolist()
     for r in results:
@@ -535,7 +537,7 @@ def starts_for(ad: Adapter, rng) -> list[np.ndarray]:
     low, distal high, d low, δ1 = −4 mrad, δ2 = +4 mrad), random points (seeded)."""
     s = [np.zeros(len(ad.xi_mid))]
     if ad.name == "fivebar":
-        s.insert(0, np.array([-1, -1, 1, 1, -1, -1, 1], dtype=float))
+        s.insert(0, np.array(FIVEBAR_CORNER, dtype=float))
     s += [rng.uniform(-1, 1, len(ad.xi_mid)) for _ in range(3 - len(s))]
     return s
 
@@ -569,23 +571,35 @@ def oracle(ad: Adapter, run: Run, quick: bool, seed: int = 0) -> dict:
     starts = starts_for(ad, rng)
     if quick:
         starts = starts[:2]
-    out = {"eps_truth": eps_truth, "truth_e_counts": e_cells, "k_pass": run.k_pass}
+    out = {"eps_truth": eps_truth, "truth_e_counts": e_cells, "k_pass": run.k_pass, "determined": True}
     crossed = run.final_mode != run.start_mode
     if crossed:
         sigma = np.full(N, run.start_mode)
         res = search(win, sigma, free_k, starts, maxiter=60 if quick else 150)
         out.update(how="dynamic (no-crossing alternative)")
     else:
-        reach, kstar = fold_reach(ad, run, free_k, starts)
-        out.update(fold_distance=reach, k_fold=kstar)
-        if reach > 0:
+        # where may the alternative cross?  samples next to the true passage whose fold ξ and e can reach
+        reach = {k: fold_reach(ad, run, free_k, starts, [k]) for k in range(run.k_pass - 2, run.k_pass + 3)
+                 if k in set(free_k.tolist())}
+        best = min(reach.values(), key=lambda r: r[0])
+        out.update(fold_distance=best[0], k_fold=best[1])
+        if best[0] > 0:
             out.update(how="kinematic (fold out of reach)", eps_star=math.inf, starts=[])
             out["seconds"] = time.perf_counter() - t0
             return out
-        sigma = np.where(np.arange(N) <= kstar, run.start_mode, -run.start_mode)
-        res = search(win, sigma, free_k, starts, fold_pen=_fold_penalty(ad, run, kstar),
-                     maxiter=60 if quick else 150)
-        out.update(how="dynamic (crossing alternative through the fold)")
+        cands = sorted((k for k, r in reach.items() if r[0] <= 0), key=lambda k: abs(k - run.k_pass))[:1]
+        res = []
+        for k in cands:
+            z_start, kstar = _tangent_start(ad, run, win, free_k, reach[k][2], k)
+            sigma = np.where(np.arange(N) <= kstar, run.start_mode, -run.start_mode)
+            for r in search(win, sigma, free_k, [z_start] + starts[:1], fold_pen=_fold_penalty(ad, run, kstar),
+                            maxiter=60 if quick else 150):
+                r["k_cross"] = kstar
+                res.append(r)
+        # Not trusted: the feasible set of "touch the fold and switch" is thin and the local search
+        # stalls on it (it finds no alternative near ε = 0 where the findings found one): the value is
+        # an upper bound of ε*, and the run is counted as undetermined, never as decidable.
+        out.update(how="dynamic (crossing alternative through the fold; search unreliable)", determined=False)
     finite = [r["eps"] for r in res if math.isfinite(r["eps"])]
     out["starts"] = res
     out["eps_star"] = max(0.0, min(finite)) if finite else math.inf
@@ -602,26 +616,59 @@ def _fold_distance(ad, run, q, xi, k):
     return np.abs(ad.det_norm(x, q[:, k], xi[:, None, :]))
 
 
-def fold_reach(ad, run, free_k, starts):
-    """Smallest distance to the fold over ξ and e at the samples near the passage; (distance, sample)."""
+def fold_reach(ad, run, free_k, starts, ks):
+    """Smallest distance to the fold over ξ and e at the samples near the passage.
+
+    Returns (distance, sample, scaled z of the search: ξ then the offsets of ``free_k``).
+    """
     from scipy.optimize import minimize
 
     p, m = len(ad.xi_mid), ad.m
-    best = (math.inf, int(run.k_pass))
-    ks = [k for k in range(run.k_pass - 3, run.k_pass + 4) if 1 <= k < len(run.time) - 1]
+    e_mid, e_half = 0.5 * (ad.e_lo + ad.e_hi), 0.5 * (ad.e_hi - ad.e_lo)
+    best = (math.inf, int(run.k_pass), None)
     for k in ks:
         def f(z, k=k):
             xi = ad.xi_of(z[None, :p])
             q = run.q[None].copy()
-            q[:, k] += np.clip(z[p:], -1, 1) * ad.e_hi
+            q[:, k] += e_mid + np.clip(z[p:], -1, 1) * e_half
             v = _fold_distance(ad, run, q, xi, [k])[:, 0]
             return float(np.where(np.isfinite(v), v, -1.0)[0])
         for u0 in starts[:2]:
             z0 = np.concatenate([u0, np.zeros(m)])
             r = minimize(f, z0, method="L-BFGS-B", bounds=[(-1, 1)] * (p + m), options={"maxiter": 100})
             if r.fun < best[0]:
-                best = (float(r.fun), k)
+                z = np.zeros(p + len(free_k) * m)
+                z[:p] = r.x[:p]
+                i = int(np.nonzero(free_k == k)[0][0])
+                z[p + i * m:p + (i + 1) * m] = r.x[p:]
+                best = (float(r.fun), k, z)
     return best
+
+
+def _tangent_start(ad, run, win, free_k, z_fold, k):
+    """Five-bar: the point of the segment box centre -> z_fold where the joints just touch the fold
+    (smallest margin over the run = 0, by bisection), so that the search starts feasible, and the
+    sample where they touch it (the alternative's crossing).  3-RPR: z_fold and k."""
+    if ad.name != "fivebar":
+        return z_fold, k
+    _, _, unpack = _objective_factory(win, np.full(len(run.time), run.start_mode), free_k)
+
+    anchor = np.zeros_like(z_fold)
+    anchor[:7] = FIVEBAR_CORNER  # the geometry farthest from the fold
+    i = int(np.nonzero(free_k == k)[0][0])
+    z_fold = z_fold.copy()  # the fold sample's offsets on every free sample (a dwell reads one q)
+    z_fold[7:] = np.tile(z_fold[7 + 2 * i:9 + 2 * i], len(free_k))
+
+    def margins(t):
+        xi, e = unpack(anchor + t * (z_fold - anchor))
+        return ad.fold_margin(run.q[None] + e, xi)[0]
+    if np.min(margins(0.0)) <= 0:
+        return z_fold, k
+    lo, hi = 0.0, 1.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if np.min(margins(mid)) > 0 else (lo, mid)
+    return anchor + lo * (z_fold - anchor), int(np.argmin(margins(lo)))
 
 
 def _fold_penalty(ad, run, kstar):
@@ -758,32 +805,33 @@ def summarise(robot, runs, taus, table, config, overrides, seconds) -> dict:
             row = table.get((run.name, float(tau)), {})
             verdict = row.get("verdict", "missing")
             fm = row.get("final_mode")
-            dec = tau / 100.0 < eps
+            undetermined = not run.result.get("determined", True)
+            dec = tau / 100.0 < eps and not undetermined
             cert = verdict == "success" and fm == run.final_mode
             fp = verdict == "success" and fm != run.final_mode
             truth_ok = tau / 100.0 >= run.result["eps_truth"]
-            cells.append({"tau": tau, "decidable": dec, "verdict": verdict, "certified": cert,
+            cells.append({"tau": tau, "decidable": dec, "undetermined": undetermined, "verdict": verdict, "certified": cert,
                           "false_positive": fp, "truth_passes": truth_ok})
         per_run.append({"name": run.name, "kind": run.kind, "alpha": run.alpha, "v": run.v,
                         "final_mode": run.final_mode, "model_error_percent": run.model_error_percent,
                         **{k: v for k, v in run.result.items() if k != "starts"},
                         "starts": run.result.get("starts", []), "per_tau": cells})
     t = Table(title=f"{robot}: ε* per run (fraction of τmax) and tracker verdicts (✓ certified, · not, ✗ false positive; "
-                    f"lower-case d: decidable)")
+                    f"d: decidable, ?: undetermined)")
     for col in ("run", "kind", "α", "v", "ε*", "truth", *[f"{x:g}%" for x in taus]):
         t.add_column(col, justify="right")
     for pr in per_run:
         marks = []
         for c in pr["per_tau"]:
             s = "✓" if c["certified"] else ("✗" if c["false_positive"] else "·")
-            marks.append(("d" if c["decidable"] else " ") + s)
+            marks.append(("d" if c["decidable"] else ("?" if c["undetermined"] else " ")) + s)
         t.add_row(pr["name"], pr["kind"], f"{pr['alpha']:g}", f"{pr['v']:g}", _fmt(pr["eps_star"]).strip(),
                   f"{pr['eps_truth'] * 100:.2f}%", *marks)
     console = Console(width=200)
     console.print(t)
     tt = Table(title=f"{robot}: totals per ετ ({len(runs)} runs)")
-    for col in ("ετ %", "decidable", "certified", "cert. ∧ dec.", "certified of decidable", "false pos.",
-                "truth passes"):
+    for col in ("ετ %", "decidable", "undetermined", "certified", "cert. ∧ dec.", "certified of decidable",
+                "false pos.", "truth passes"):
         tt.add_column(col, justify="right")
     for i, tau in enumerate(taus):
         dec = sum(pr["per_tau"][i]["decidable"] for pr in per_run)
@@ -791,15 +839,16 @@ def summarise(robot, runs, taus, table, config, overrides, seconds) -> dict:
         both = sum(pr["per_tau"][i]["certified"] and pr["per_tau"][i]["decidable"] for pr in per_run)
         fp = sum(pr["per_tau"][i]["false_positive"] for pr in per_run)
         tp = sum(pr["per_tau"][i]["truth_passes"] for pr in per_run)
-        totals.append({"tau": tau, "decidable": dec, "certified": cert, "certified_and_decidable": both,
+        und = sum(pr["per_tau"][i]["undetermined"] for pr in per_run)
+        totals.append({"tau": tau, "decidable": dec, "undetermined": und, "certified": cert, "certified_and_decidable": both,
                        "certified_of_decidable": both / dec if dec else None, "false_positives": fp,
                        "truth_passes": tp, "runs": len(runs)})
-        tt.add_row(f"{tau:g}", f"{dec}/{len(runs)}", f"{cert}/{len(runs)}", str(both),
+        tt.add_row(f"{tau:g}", f"{dec}/{len(runs)}", str(und), f"{cert}/{len(runs)}", str(both),
                    f"{both / dec:.0%}" if dec else "—", str(fp), f"{tp}/{len(runs)}")
     D = sum(x["decidable"] for x in totals)
     B = sum(x["certified_and_decidable"] for x in totals)
     C = sum(x["certified"] for x in totals)
-    tt.add_row("all", f"{D}/{len(runs) * len(taus)}", f"{C}", str(B), f"{B / D:.0%}" if D else "—",
+    tt.add_row("all", f"{D}/{len(runs) * len(taus)}", str(sum(x["undetermined"] for x in totals)), f"{C}", str(B), f"{B / D:.0%}" if D else "—",
                str(sum(x["false_positives"] for x in totals)), "")
     console.print(tt)
     worst = max(pr["eps_truth"] for pr in per_run)
