@@ -126,14 +126,16 @@ ROBOTS = {  # robot -> (configuration, the 8 ετ levels of bench/sweep.py)
 EXTRA = {
     "fivebar": [("bounce", "bounce_o02_a090_v0584", 90.0, 0.584, 101, {"bounce_offset": 0.002}),
                 ("bounce", "bounce_o10_a060_v0584", 60.0, 0.584, 102, {"bounce_offset": 0.010}),
-                ("bounce", "bounce_o15_a120_v0779", 120.0, 0.779, 103, {"bounce_offset": 0.015}),
+                ("bounce", "bounce_o15_a090_v0584", 90.0, 0.584, 103, {"bounce_offset": 0.015}),
                 ("inside", "inside_v0779", 90.0, 0.779, 104, {})],
     "3rpr": [("bounce", "bounce_o05_a090_v0300", 90.0, 0.3, 201, {}),
              ("bounce", "bounce_o10_a060_v0300", 60.0, 0.3, 202, {"bounce_offset": 0.010}),
              ("inside", "inside_v0300", 90.0, 0.3, 203, {})],
 }
 MASS_SLACK = 0.02  # ZZ (m_a) and mp (m, I_zz) ± 2 % (findings)
-E_SAMPLES = 50  # offsets optimised around the locus passage
+E_SAMPLES = {"fivebar": 50, "3rpr": 30}  # samples whose offsets are optimised, around the locus passage
+MAXITER, POLISH = 80, 25
+N_STARTS = 2  # five-bar: the corner and a random point; 3-RPR: the centre and a random point  # L-BFGS-B iterations per start, then of the polish with every kernel shape
 BETA = 40.0  # log-sum-exp sharpness, relative to the current max need
 PENALTY = 10.0  # added to ε for an infeasible hypothesis (FK without solution)
 FIVEBAR_CORNER = (-1, -1, 1, 1, -1, -1, 1)  # scaled ξ: proximal low, distal high, d low, δ1 −4, δ2 +4 mrad
@@ -364,7 +366,9 @@ class Windows:
         self.h = float(np.median(np.diff(run.time)))
         self.shapes = kernel_shapes()
         # the optimiser's subset (the exact re-evaluation uses every shape)
-        self.fast_shapes = [(a, b) for a, b in self.shapes if a + b <= 8 or (a in (4, 8, 16) and b in (a, 2 * a))]
+        self.fast_shapes = ([(a, b) for a, b in self.shapes if a + b <= 8 or (a in (4, 8, 16) and b in (a, 2 * a))]
+                            if ad.name == "fivebar" else
+                            [(a, b) for a, b in self.shapes if a + b <= 6 or (a in (4, 8, 16) and b == a)])
         w = ad.torque_window
         N = len(run.time)
         lo = np.stack([run.tau[np.clip(np.arange(N) + o, 0, N - 1)] for o in range(-w, w + 1)]).min(axis=0)
@@ -533,12 +537,11 @@ def search(win: Windows, sigma, free_k, starts, fold_pen=None, maxiter=150, poli
 
 
 def starts_for(ad: Adapter, rng) -> list[np.ndarray]:
-    """Scaled ξ starts: the box's centre, the five-bar's corner of the findings (proximal lengths
-    low, distal high, d low, δ1 = −4 mrad, δ2 = +4 mrad), random points (seeded)."""
-    s = [np.zeros(len(ad.xi_mid))]
-    if ad.name == "fivebar":
-        s.insert(0, np.array(FIVEBAR_CORNER, dtype=float))
-    s += [rng.uniform(-1, 1, len(ad.xi_mid)) for _ in range(3 - len(s))]
+    """``N_STARTS`` scaled ξ starts: the five-bar's corner of the findings (proximal lengths low,
+    distal high, d low, δ1 = −4 mrad, δ2 = +4 mrad) or the 3-RPR's box centre, then random points
+    (seeded)."""
+    s = [np.array(FIVEBAR_CORNER, dtype=float) if ad.name == "fivebar" else np.zeros(len(ad.xi_mid))]
+    s += [rng.uniform(-1, 1, len(ad.xi_mid)) for _ in range(N_STARTS - len(s))]
     return s
 
 
@@ -566,7 +569,7 @@ def oracle(ad: Adapter, run: Run, quick: bool, seed: int = 0) -> dict:
     N = len(run.time)
     t0 = time.perf_counter()
     eps_truth, e_cells = truth_need(win)
-    half = (E_SAMPLES if not quick else 30) // 2
+    half = (E_SAMPLES[ad.name] if not quick else 20) // 2
     free_k = np.arange(max(1, run.k_pass - half), min(N - 1, run.k_pass + half))
     starts = starts_for(ad, rng)
     if quick:
@@ -575,7 +578,7 @@ def oracle(ad: Adapter, run: Run, quick: bool, seed: int = 0) -> dict:
     crossed = run.final_mode != run.start_mode
     if crossed:
         sigma = np.full(N, run.start_mode)
-        res = search(win, sigma, free_k, starts, maxiter=60 if quick else 150)
+        res = search(win, sigma, free_k, starts, maxiter=40 if quick else MAXITER, polish=10 if quick else POLISH)
         out.update(how="dynamic (no-crossing alternative)")
     else:
         # where may the alternative cross?  samples next to the true passage whose fold ξ and e can reach
@@ -593,7 +596,7 @@ def oracle(ad: Adapter, run: Run, quick: bool, seed: int = 0) -> dict:
             z_start, kstar = _tangent_start(ad, run, win, free_k, reach[k][2], k)
             sigma = np.where(np.arange(N) <= kstar, run.start_mode, -run.start_mode)
             for r in search(win, sigma, free_k, [z_start] + starts[:1], fold_pen=_fold_penalty(ad, run, kstar),
-                            maxiter=60 if quick else 150):
+                            maxiter=40 if quick else MAXITER, polish=10 if quick else POLISH):
                 r["k_cross"] = kstar
                 res.append(r)
         # Not trusted: the feasible set of "touch the fold and switch" is thin and the local search
