@@ -521,6 +521,10 @@ def search(win: Windows, sigma, free_k, starts, fold_pen=None, maxiter=150, poli
                         "nit": int(res.nit), "xi": ad.xi_of(res.x[:len(ad.xi_mid)]).tolist(), "z": res.x})
     # polish the best start with every kernel shape in the objective
     best = min(results, key=lambda r: (r["infeasible"] > 1e-9, r["raw"]))
+    if polish <= 0:
+        for r in results:
+            r.pop("z")
+        return results
     full_fun = _objective_factory(win, sigma, free_k, fold_pen, full=True)[0]
     res = minimize(full_fun, best["z"], jac=True, method="L-BFGS-B", bounds=bounds,
                    options={"maxiter": polish, "maxfun": 2 * polish})
@@ -751,7 +755,9 @@ def bench_robot(robot: str, args, overrides) -> dict:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
-    jobs = [(robot, str(default_cfg), (str(log), kind, a, v), args.quick, i) for i, (log, kind, a, v) in enumerate(specs)]
+    search_opts = {"starts": args.starts, "maxiter": args.maxiter, "polish": args.polish}
+    jobs = [(robot, str(default_cfg), (str(log), kind, a, v), args.quick, i, search_opts)
+            for i, (log, kind, a, v) in enumerate(specs)]
     if args.jobs > 1:
         with ProcessPoolExecutor(args.jobs, mp_context=mp.get_context("spawn")) as pool:
             results = pool.map(_oracle_job, jobs)
@@ -778,7 +784,9 @@ def _oracle_job(job):
     from ampt_cli.config import load_config
 
     np.seterr(all="ignore")
-    robot, config, (log, kind, a, v), quick, seed = job
+    robot, config, (log, kind, a, v), quick, seed, opts = job
+    global N_STARTS, MAXITER, POLISH
+    N_STARTS, MAXITER, POLISH = opts["starts"], opts["maxiter"], opts["polish"]
     if robot not in _ADAPTERS:
         _ADAPTERS[robot] = Adapter(robot, load_config(config))
     ad = _ADAPTERS[robot]
@@ -895,6 +903,10 @@ def main() -> int:
                         help="override a configuration key of the tracker, e.g. tracker.max_boxes=64 (repeatable)")
     parser.add_argument("--workers", type=int, default=1, help="sweep processes (default 1: shared machine)")
     parser.add_argument("--jobs", type=int, default=2, help="oracle processes (default 2)")
+    parser.add_argument("--starts", type=int, default=N_STARTS, help=f"search starts per run (default {N_STARTS})")
+    parser.add_argument("--maxiter", type=int, default=MAXITER, help=f"L-BFGS-B iterations per start (default {MAXITER})")
+    parser.add_argument("--polish", type=int, default=POLISH,
+                        help=f"iterations of the polish with every kernel shape (default {POLISH}; 0: none)")
     args = parser.parse_args()
     overrides = parse_overrides(args.set)
     t0 = time.perf_counter()
