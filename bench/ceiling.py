@@ -610,6 +610,8 @@ def oracle(ad: Adapter, run: Run, quick: bool, seed: int = 0) -> dict:
     finite = [r["eps"] for r in res if math.isfinite(r["eps"])]
     out["starts"] = res
     out["eps_star"] = max(0.0, min(finite)) if finite else math.inf
+    if not finite:  # every start ended infeasible: the search failed, which proves nothing
+        out["determined"] = False
     out["spread"] = (max(finite) - min(finite)) if len(finite) > 1 else 0.0
     out["seconds"] = time.perf_counter() - t0
     return out
@@ -805,28 +807,50 @@ def _fmt(e):
 
 
 def summarise(robot, runs, taus, table, config, overrides, seconds) -> dict:
-    from rich.console import Console
-    from rich.table import Table
-
-    per_run, totals = [], []
+    """Per run and ετ: the tracker's verdict beside the oracle; then the tables (:func:`report`)."""
+    per_run = []
     for run in runs:
-        eps = run.result["eps_star"]
         cells = []
         for tau in taus:
             row = table.get((run.name, float(tau)), {})
             verdict = row.get("verdict", "missing")
             fm = row.get("final_mode")
-            undetermined = not run.result.get("determined", True)
-            dec = tau / 100.0 < eps and not undetermined
-            cert = verdict == "success" and fm == run.final_mode
-            fp = verdict == "success" and fm != run.final_mode
-            truth_ok = tau / 100.0 >= run.result["eps_truth"]
-            cells.append({"tau": tau, "decidable": dec, "undetermined": undetermined, "verdict": verdict, "certified": cert,
-                          "false_positive": fp, "truth_passes": truth_ok})
+            cells.append({"tau": tau, "verdict": verdict,
+                          "certified": verdict == "success" and fm == run.final_mode,
+                          "false_positive": verdict == "success" and fm != run.final_mode,
+                          "truth_passes": tau / 100.0 >= run.result["eps_truth"]})
         per_run.append({"name": run.name, "kind": run.kind, "alpha": run.alpha, "v": run.v,
                         "final_mode": run.final_mode, "model_error_percent": run.model_error_percent,
                         **{k: v for k, v in run.result.items() if k != "starts"},
                         "starts": run.result.get("starts", []), "per_tau": cells})
+    out = report(robot, per_run, taus, seconds)
+    out.update(config=str(config), overrides=overrides)
+    return out
+
+
+def classify(pr: dict) -> None:
+    """decidable / undetermined per ετ of one run record (in place).
+
+    Undetermined: the through-the-fold search of a bounce (never trusted), or a dynamic search
+    whose starts all ended infeasible (the search failed: that proves nothing).  Decidable:
+    determined and ετ < ε* (ε* = ∞ only from the kinematic test).
+    """
+    eps = pr["eps_star"]
+    eps = math.inf if eps is None else float(eps)
+    und = (not pr.get("determined", True)) or (not math.isfinite(eps) and pr["how"].startswith("dynamic"))
+    pr["determined"] = not und
+    for c in pr["per_tau"]:
+        c["undetermined"] = und
+        c["decidable"] = (not und) and c["tau"] / 100.0 < eps
+
+
+def report(robot, per_run, taus, seconds) -> dict:
+    from rich.console import Console
+    from rich.table import Table
+
+    for pr in per_run:
+        classify(pr)
+    n = len(per_run)
     t = Table(title=f"{robot}: ε* per run (fraction of τmax) and tracker verdicts (✓ certified, · not, ✗ false positive; "
                     f"d: decidable, ?: undetermined)")
     for col in ("run", "kind", "α", "v", "ε*", "truth", *[f"{x:g}%" for x in taus]):
@@ -836,41 +860,54 @@ def summarise(robot, runs, taus, table, config, overrides, seconds) -> dict:
         for c in pr["per_tau"]:
             s = "✓" if c["certified"] else ("✗" if c["false_positive"] else "·")
             marks.append(("d" if c["decidable"] else ("?" if c["undetermined"] else " ")) + s)
-        t.add_row(pr["name"], pr["kind"], f"{pr['alpha']:g}", f"{pr['v']:g}", _fmt(pr["eps_star"]).strip(),
+        eps = pr["eps_star"]
+        t.add_row(pr["name"], pr["kind"], f"{pr['alpha']:g}", f"{pr['v']:g}",
+                  _fmt(math.inf if eps is None else eps).strip() + ("" if pr["determined"] else " ?"),
                   f"{pr['eps_truth'] * 100:.2f}%", *marks)
     console = Console(width=200)
     console.print(t)
-    tt = Table(title=f"{robot}: totals per ετ ({len(runs)} runs)")
+    tt = Table(title=f"{robot}: totals per ετ ({n} runs)")
     for col in ("ετ %", "decidable", "undetermined", "certified", "cert. ∧ dec.", "certified of decidable",
                 "false pos.", "truth passes"):
         tt.add_column(col, justify="right")
+    totals = []
     for i, tau in enumerate(taus):
-        dec = sum(pr["per_tau"][i]["decidable"] for pr in per_run)
-        cert = sum(pr["per_tau"][i]["certified"] for pr in per_run)
-        both = sum(pr["per_tau"][i]["certified"] and pr["per_tau"][i]["decidable"] for pr in per_run)
-        fp = sum(pr["per_tau"][i]["false_positive"] for pr in per_run)
-        tp = sum(pr["per_tau"][i]["truth_passes"] for pr in per_run)
-        und = sum(pr["per_tau"][i]["undetermined"] for pr in per_run)
-        totals.append({"tau": tau, "decidable": dec, "undetermined": und, "certified": cert, "certified_and_decidable": both,
-                       "certified_of_decidable": both / dec if dec else None, "false_positives": fp,
-                       "truth_passes": tp, "runs": len(runs)})
-        tt.add_row(f"{tau:g}", f"{dec}/{len(runs)}", str(und), f"{cert}/{len(runs)}", str(both),
-                   f"{both / dec:.0%}" if dec else "—", str(fp), f"{tp}/{len(runs)}")
+        cs = [pr["per_tau"][i] for pr in per_run]
+        dec = sum(c["decidable"] for c in cs)
+        cert = sum(c["certified"] for c in cs)
+        both = sum(c["certified"] and c["decidable"] for c in cs)
+        fp = sum(c["false_positive"] for c in cs)
+        tp = sum(c["truth_passes"] for c in cs)
+        und = sum(c["undetermined"] for c in cs)
+        totals.append({"tau": tau, "decidable": dec, "undetermined": und, "certified": cert,
+                       "certified_and_decidable": both, "certified_of_decidable": both / dec if dec else None,
+                       "false_positives": fp, "truth_passes": tp, "runs": n})
+        tt.add_row(f"{tau:g}", f"{dec}/{n}", str(und), f"{cert}/{n}", str(both),
+                   f"{both / dec:.0%}" if dec else "—", str(fp), f"{tp}/{n}")
     D = sum(x["decidable"] for x in totals)
     B = sum(x["certified_and_decidable"] for x in totals)
     C = sum(x["certified"] for x in totals)
-    tt.add_row("all", f"{D}/{len(runs) * len(taus)}", str(sum(x["undetermined"] for x in totals)), f"{C}", str(B), f"{B / D:.0%}" if D else "—",
-               str(sum(x["false_positives"] for x in totals)), "")
+    tt.add_row("all", f"{D}/{n * len(taus)}", str(sum(x["undetermined"] for x in totals)), f"{C}", str(B),
+               f"{B / D:.0%}" if D else "—", str(sum(x["false_positives"] for x in totals)), "")
     console.print(tt)
     worst = max(pr["eps_truth"] for pr in per_run)
-    print(f"soundness: the true hypothesis needs at most {worst * 100:.2f} % of τmax over the {len(runs)} runs "
-          f"(the simulator's model error: up to {max(r.model_error_percent for r in runs):.2f} %)")
+    print(f"soundness: the true hypothesis needs at most {worst * 100:.2f} % of τmax over the {n} runs "
+          f"(the simulator's model error: up to {max(pr['model_error_percent'] for pr in per_run):.2f} %)")
     print(f"time: simulate {seconds['simulate']:.0f} s, oracle {seconds['oracle']:.0f} s, "
           f"tracker {seconds['track']:.0f} s")
-    return {"robot": robot, "config": str(config), "overrides": overrides, "taus": list(taus),
-            "runs": per_run, "totals": totals, "seconds": seconds,
+    return {"robot": robot, "taus": list(taus), "runs": per_run, "totals": totals, "seconds": seconds,
             "overall": {"decidable": D, "certified": C, "certified_and_decidable": B,
                         "certified_of_decidable": B / D if D else None}}
+
+
+def resummarise(path: Path) -> dict:
+    """Re-apply :func:`classify` and reprint the tables of a written ``ceiling.json`` (no computation)."""
+    data = json.loads(path.read_text())
+    for name, rob in data["robots"].items():
+        print(f"===== {name} (from {path}) =====")
+        keep = {k: rob[k] for k in ("config", "overrides") if k in rob}
+        rob.update(report(name, rob["runs"], rob["taus"], rob["seconds"]), **keep)
+    return data
 
 
 def _jsonable(v):
@@ -887,6 +924,12 @@ def _jsonable(v):
     if isinstance(v, Path):
         return str(v)
     return v
+
+
+def _atomic_json(path: Path, data) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(_jsonable(data), indent=1, default=str))
+    os.replace(tmp, path)
 
 
 def main() -> int:
@@ -907,20 +950,25 @@ def main() -> int:
     parser.add_argument("--maxiter", type=int, default=MAXITER, help=f"L-BFGS-B iterations per start (default {MAXITER})")
     parser.add_argument("--polish", type=int, default=POLISH,
                         help=f"iterations of the polish with every kernel shape (default {POLISH}; 0: none)")
+    parser.add_argument("--resummarise", default=None, metavar="JSON",
+                        help="reprint the tables of a written ceiling.json (and rewrite it) without computing")
     args = parser.parse_args()
+    if args.resummarise:
+        path = Path(args.resummarise)
+        data = resummarise(path)
+        _atomic_json(path, data)
+        return 0
     overrides = parse_overrides(args.set)
     t0 = time.perf_counter()
-    report = {"robots": {}}
+    result = {"robots": {}}
     for name in (ROBOTS if args.robot == "both" else [args.robot]):
         print(f"===== {name} =====", flush=True)
-        report["robots"][name] = bench_robot(name, args, overrides)
-    report["seconds"] = time.perf_counter() - t0
+        result["robots"][name] = bench_robot(name, args, overrides)
+    result["seconds"] = time.perf_counter() - t0
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    tmp = out / f".ceiling.json.{os.getpid()}.tmp"
-    tmp.write_text(json.dumps(_jsonable(report), indent=1, default=str))
-    os.replace(tmp, out / "ceiling.json")
-    print(f"wrote {out / 'ceiling.json'} ({report['seconds']:.0f} s in all)")
+    _atomic_json(out / "ceiling.json", result)
+    print(f"wrote {out / 'ceiling.json'} ({result['seconds']:.0f} s in all)")
     return 0
 
 
