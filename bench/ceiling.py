@@ -135,6 +135,7 @@ EXTRA = {
 MASS_SLACK = 0.02  # ZZ (m_a) and mp (m, I_zz) ± 2 % (findings)
 E_SAMPLES = {"fivebar": 50, "3rpr": 30}  # samples whose offsets are optimised, around the locus passage
 MAXITER, POLISH = 80, 25
+SCREEN = 40  # random geometries screened for a feasible start
 N_STARTS = 2  # five-bar: the corner and a random point; 3-RPR: the centre and a random point  # L-BFGS-B iterations per start, then of the polish with every kernel shape
 BETA = 40.0  # log-sum-exp sharpness, relative to the current max need
 PENALTY = 10.0  # added to ε for an infeasible hypothesis (FK without solution)
@@ -549,6 +550,25 @@ def starts_for(ad: Adapter, rng) -> list[np.ndarray]:
     return s
 
 
+def _screen(win: Windows, sigma, starts, rng, n: int = SCREEN) -> list[np.ndarray]:
+    """Replace the starts whose hypothesis FK cannot realise (e = 0) by the best of ``n`` random
+    geometries that it can (by their exact ε): a search from an infeasible start often stalls."""
+    ad = win.ad
+    U = np.vstack([np.asarray(starts), rng.uniform(-1, 1, (n, len(ad.xi_mid)))])
+    need, infeas = win.needs(ad.xi_of(U), np.zeros((len(U), len(win.run.time), ad.m)), sigma)
+    eps = np.where(infeas <= FEAS_TOL, need.max(axis=1), np.inf)
+    order = [i for i in np.argsort(eps) if np.isfinite(eps[i]) and i >= len(starts)]
+    out = []
+    for i, u in enumerate(starts):
+        if np.isfinite(eps[i]):
+            out.append(u)
+        elif order:
+            out.append(U[order.pop(0)])
+        else:
+            out.append(u)
+    return out
+
+
 def truth_need(win: Windows) -> tuple[float, float]:
     """ε the true hypothesis needs, and its largest |e|/count (the reading cell is ±1)."""
     run, ad = win.run, win.ad
@@ -576,6 +596,8 @@ def oracle(ad: Adapter, run: Run, quick: bool, seed: int = 0) -> dict:
     half = (E_SAMPLES[ad.name] if not quick else 20) // 2
     free_k = np.arange(max(1, run.k_pass - half), min(N - 1, run.k_pass + half))
     starts = starts_for(ad, rng)
+    if run.final_mode != run.start_mode:
+        starts = _screen(win, np.full(N, run.start_mode), starts, rng)
     if quick:
         starts = starts[:2]
     out = {"eps_truth": eps_truth, "truth_e_counts": e_cells, "k_pass": run.k_pass, "determined": True}
