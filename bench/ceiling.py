@@ -98,6 +98,31 @@ configuration or ``--config``, with ``--set`` overrides) at the robot's 8
 (success in the true final mode), false positive (success in the wrong
 mode), certified of decidable.
 
+What is doubtful about its rigour
+---------------------------------
+* Float, local, restricted: ε* is the best a local search found from a few
+  starts (upper bound of the minimum), with offsets free only on
+  ``E_SAMPLES`` samples around the passage (0 elsewhere).  A run called
+  decidable at ετ may have an alternative the search missed.
+* The quadrature: T3 (the mass term) is exact from the sample poses; the
+  torque and Z q̇ terms are second-order sums at the samples; no bound of
+  their discretisation error is added.  Only the soundness check (the truth
+  passes) says that error is below the slack on these runs.
+* The torque between samples is assumed inside the hull of the logged
+  torques of the tracker's window (the tracker assumes the same).
+* sign(q̇): the rule "an adjacent Δq̃ within one count or of the other sign"
+  is a heuristic for where the true velocity may vanish.
+* ZZ (m_a) and mp (m, I_zz) ± 2 % are slack the tracker's configuration
+  does not carry (it takes them as points): the ceiling is that much more
+  lenient to the alternative.
+* 3-RPR: the start-aspect branch is followed as the FK solution of that
+  aspect nearest a reference (continuation at the true joints and
+  geometry); a solution farther than ``jump_tol`` is taken as "no solution"
+  (infeasible); the infeasibility measure is the loop-closure residual of a
+  Levenberg-Marquardt pose.
+* Bounces that can reach the fold and searches that found no feasible
+  alternative are *undetermined* (never counted as decidable).
+
 Run: ``.venv/bin/python bench/ceiling.py [--robot fivebar|3rpr|both] [--quick] [--out DIR]``
 (recordings cached in ``DIR/<robot>/runs``; ``ceiling.json`` in DIR).
 """
