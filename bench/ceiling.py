@@ -807,7 +807,13 @@ def bench_robot(robot: str, args, overrides) -> dict:
     search_opts = {"starts": args.starts, "maxiter": args.maxiter, "polish": args.polish}
     jobs = [(robot, str(default_cfg), (str(log), kind, a, v), args.quick, i, search_opts)
             for i, (log, kind, a, v) in enumerate(specs)]
-    if args.jobs > 1:
+    known = _known_oracle(args.oracle, robot) if args.oracle else {}
+    if known:  # the ceiling of an earlier run: only the tracker is measured again
+        for run in runs:
+            if run.name not in known:
+                raise SystemExit(f"{args.oracle}: no oracle result for {robot} run {run.name}")
+            run.result = known[run.name]
+    elif args.jobs > 1:
         with ProcessPoolExecutor(args.jobs, mp_context=mp.get_context("spawn")) as pool:
             results = pool.map(_oracle_job, jobs)
             for run, res in zip(runs, results):
@@ -826,6 +832,16 @@ def bench_robot(robot: str, args, overrides) -> dict:
 
 
 _ADAPTERS: dict = {}
+
+
+def _known_oracle(path: str, robot: str) -> dict:
+    """Run name -> oracle result (ε*, how, truth's need...) from a written ``ceiling.json``."""
+    data = json.loads(Path(path).read_text())
+    rob = data["robots"].get(robot)
+    if rob is None:
+        return {}
+    drop = {"name", "kind", "alpha", "v", "final_mode", "model_error_percent", "per_tau"}
+    return {pr["name"]: {k: v for k, v in pr.items() if k not in drop} for pr in rob["runs"]}
 
 
 def _oracle_job(job):
@@ -997,6 +1013,9 @@ def main() -> int:
     parser.add_argument("--maxiter", type=int, default=MAXITER, help=f"L-BFGS-B iterations per start (default {MAXITER})")
     parser.add_argument("--polish", type=int, default=POLISH,
                         help=f"iterations of the polish with every kernel shape (default {POLISH}; 0: none)")
+    parser.add_argument("--oracle", default=None, metavar="JSON",
+                        help="reuse the oracle's ε* from a written ceiling.json (same runs folder): only the tracker "
+                             "is run again, e.g. to measure a tracker change against the same ceiling")
     parser.add_argument("--resummarise", default=None, metavar="JSON",
                         help="reprint the tables of a written ceiling.json (and rewrite it) without computing")
     args = parser.parse_args()
