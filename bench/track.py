@@ -127,7 +127,7 @@ def bench_robot(config: Path, v_sing: float, tau: float, batch_taus: tuple[float
     t = time.perf_counter()
     warm_up(robot, union)
     t_first = time.perf_counter() - t
-    hits = sum(kernels["track_chunk_serial"].stats.cache_hits.values())
+    hits = sum(kernels["track_entry"].stats.cache_hits.values())
     how = "loaded from the disk cache" if hits else "compiled (cached for the next runs)"
     print("warm-up")
     print(f"  import numba + the robot's hooks, specialise the kernels {t_import * 1e3:8.1f} ms")

@@ -4,7 +4,10 @@ The same functions as ``interval/ops.py`` (see it) on intervals that are
 ``(lo, hi)`` tuples of floats, for numba: each calls its scalar twin in
 ``interval/jit.py``, which reproduces the batched core's floats, with the
 rounding flag ``f`` (``fast``) the caller proved right before the kernel.
-Every function is inlined into its caller, so the tuples cost nothing.
+These one-line wrappers are left to LLVM's inliner, not numba's: numba's
+``inline="always"`` copies and re-compiles a callee's IR at every call site,
+and the hundreds of call sites of the equations made that most of a robot's
+first compile.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ __all__ = [
 ]
 
 BACKEND = "numba"
-_op = njit(cache=True, error_model="numpy", inline="always")
+_op = njit(cache=True, error_model="numpy")
 
 
 @_op

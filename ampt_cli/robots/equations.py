@@ -11,7 +11,10 @@ globals re-bound to one backend's API:
   tracker uses through ``robots/generic.py``);
 * ``"numba"``: ``interval/jit_ops.py``, the scalar compiled primitives: each
   copy is compiled with numba (disk cache), intervals being ``(lo, hi)``
-  tuples, for the compiled step (``tracker/generic_hooks.py``).
+  tuples, for the compiled step (``tracker/generic_hooks.py``).  Each is
+  compiled once as a function of its own, which LLVM may inline: numba's
+  inliner would compile it again at every call site (it did; the first
+  compile took half again as long).
 
 Copies, not the module's own functions, because numba caches neither
 closures nor functions passed as arguments, but does cache a function whose
@@ -26,6 +29,8 @@ import types
 __all__ = ["bind"]
 
 _BOUND: dict[tuple[str, str], types.SimpleNamespace] = {}
+_INLINE = frozenset({"pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple"})
+"""The compiled functions inlined into their callers by numba (the others are left to LLVM's inliner)."""
 
 
 def bind(module: types.ModuleType, backend: str) -> types.SimpleNamespace:
@@ -52,7 +57,7 @@ def bind(module: types.ModuleType, backend: str) -> types.SimpleNamespace:
         if backend == "numba":
             from numba import njit
 
-            f = njit(cache=True, error_model="numpy", inline="always")(f)
+            f = njit(cache=True, error_model="numpy", inline="always" if name in _INLINE else "never")(f)
         g[name] = out[name] = f
     ns = types.SimpleNamespace(**out, module=module, backend=backend)
     _BOUND[key] = ns

@@ -29,8 +29,8 @@ DYN_NAMES = ("zz1", "zz2", "mp", "fs1", "fs2", "off1", "off2")
 N_POSE = 2
 N_JOINT = 2
 EQUATIONS = (
-    "joints", "leg", "lce", "jac_x_rows", "b_diag", "jac_q_dot", "lce_sensitivity", "fkm2_rhs", "ddm_acc", "hc4",
-    "near_type1", "in_workspace", "pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple",
+    "joints", "pose_terms", "leg", "lce", "jac_x_rows", "b_diag", "jac_q_dot", "b_times", "lce_sensitivity",
+    "fkm2_rhs", "ddm_acc", "ddm_acc_with", "hc4", "near_type1", "b_singular", "in_workspace", "pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple",
 )
 """The functions a backend binds (helpers included)."""
 
@@ -49,6 +49,11 @@ def joints(q, xi, f):
     c0, s0, c1, s1 = cos(t0, f), sin(t0, f), cos(t1, f), sin(t1, f)
     return (q[0], q[1], c0, s0, c1, s1, mul(xi[0], c0, f), mul(xi[0], s0, f), mul(xi[1], c1, f), mul(xi[1], s1, f),
             scale(xi[4], 0.5, f), sqr(xi[2], f), sqr(xi[3], f))
+
+
+def pose_terms(x, xi, f):
+    """The pose terms the equations read, once per pose box: the pose itself (the five-bar's depend on the joints)."""
+    return x
 
 
 def leg(x, q, xi, i, f):
@@ -93,7 +98,11 @@ def b_diag(x, q, xi, f):
 
 def jac_q_dot(x, q, xi, dq, f):
     """B·dq (B diagonal)."""
-    bd = b_diag(x, q, xi, f)
+    return b_times(b_diag(x, q, xi, f), dq, f)
+
+
+def b_times(bd, dq, f):
+    """B·dq from B's diagonal ``bd`` (:func:`b_diag`): the compiled step computes ``bd`` once for its uses."""
     return mul(bd[0], dq[0], f), mul(bd[1], dq[1], f)
 
 
@@ -129,8 +138,12 @@ def _rhs_leg(x, v, q, qd, xi, i, f):
 
 def ddm_acc(x, q, qd, qdd, tau, xi, dyn, eps, f):
     """ẍ = (1/mp) Jinvᵀ (τ − ZZ q̈ − Fs sign q̇ − Off) ± εw/mp, eq. (39); ``eps``: the bound per coordinate (N)."""
-    rows = jac_x_rows(x, q, xi, f)
-    bd = b_diag(x, q, xi, f)
+    return ddm_acc_with(jac_x_rows(x, q, xi, f), b_diag(x, q, xi, f), qd, qdd, tau, dyn, eps, f)
+
+
+def ddm_acc_with(rows, bd, qd, qdd, tau, dyn, eps, f):
+    """:func:`ddm_acc` from A's rows and B's diagonal (:func:`jac_x_rows`, :func:`b_diag`), which the compiled
+    step has computed for FKM2 already."""
     g0 = div(_effort(qd, qdd, tau, dyn, 0, f), bd[0], f)
     g1 = div(_effort(qd, qdd, tau, dyn, 1, f), bd[1], f)
     return _acc(rows, g0, g1, eps[0], dyn[2], 0, f), _acc(rows, g0, g1, eps[1], dyn[2], 1, f)
@@ -170,7 +183,11 @@ def hc4(x, q, xi, f):
 
 def near_type1(x, q, xi, f):
     """Whether some B_ii may vanish (a leg possibly fully stretched or folded)."""
-    bd = b_diag(x, q, xi, f)
+    return b_singular(b_diag(x, q, xi, f))
+
+
+def b_singular(bd):
+    """:func:`near_type1` from B's diagonal ``bd``."""
     return possibly_zero(bd[0]) | possibly_zero(bd[1])
 
 

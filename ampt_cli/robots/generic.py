@@ -47,9 +47,10 @@ class EquationsRobot:
 
     # -- batches <-> tuples --------------------------------------------------------------
     def _args(self, x, q, xi):
-        """Pose, joint terms (``joints``: computed once per call) and parameter tuples."""
+        """Pose terms (``pose_terms``), joint terms (``joints``), each computed once per call, and parameter tuples."""
         xit = _split(xi, self._p)
-        return _split(x, self.n_pose), self.eq.joints(_split(q, self.n_joint), xit, None), xit
+        return (self.eq.pose_terms(_split(x, self.n_pose), xit, None), self.eq.joints(_split(q, self.n_joint), xit, None),
+                xit)
 
     @staticmethod
     def _vec(t) -> Interval:

@@ -39,8 +39,9 @@ DYN_NAMES = ("m", "izz", "ma1", "ma2", "ma3", "fs1", "fs2", "fs3", "off1", "off2
 N_POSE = 3
 N_JOINT = 3
 EQUATIONS = (
-    "joints", "rotated", "leg", "lce", "jac_x_rows", "b_diag", "jac_q_dot", "lce_sensitivity", "fkm2_rhs", "ddm_acc",
-    "hc4", "near_type1", "in_workspace", "pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple",
+    "joints", "pose_terms", "rotated", "leg", "lce", "jac_x_rows", "b_diag", "jac_q_dot", "b_times",
+    "lce_sensitivity", "fkm2_rhs", "ddm_acc", "ddm_acc_with", "hc4", "near_type1", "b_singular", "in_workspace",
+    "pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple",
 )
 """The functions a backend binds (helpers included), in dependency order."""
 
@@ -59,18 +60,35 @@ def joints(q, xi, f):
             scale(r0, -2.0, f), scale(r1, -2.0, f), scale(r2, -2.0, f))
 
 
-def rotated(phi, xi, i, f):
-    """(Rb)_i = R(φ) b_i: ``(x, y)`` of platform point i relative to P in the world frame."""
-    c = cos(phi, f)
-    s = sin(phi, f)
+def pose_terms(x, xi, f):
+    """The pose terms the equations read, computed once per pose box and parameter cell.
+
+    ``(x, y, φ, (Rb)_1x, (Rb)_1y, (Rb)_2x, (Rb)_2y, (Rb)_3x, (Rb)_3y, cos φ, sin φ)``:
+    what depends on the orientation and the platform points only.  Every
+    equation below takes these as its ``x`` (the pose is its first three
+    entries); before, each computed cos φ and sin φ again per leg (nine to
+    twelve interval cosines per call of the step's functions).  The same
+    operations, done once: the same floats.
+    """
+    c = cos(x[2], f)
+    s = sin(x[2], f)
+    r0 = rotated(c, s, xi, 0, f)
+    r1 = rotated(c, s, xi, 1, f)
+    r2 = rotated(c, s, xi, 2, f)
+    return x[0], x[1], x[2], r0[0], r0[1], r1[0], r1[1], r2[0], r2[1], c, s
+
+
+def rotated(c, s, xi, i, f):
+    """(Rb)_i = R(φ) b_i from c = cos φ, s = sin φ: ``(x, y)`` of platform point i relative to P in the world frame."""
     bx = xi[6 + 2 * i]
     by = xi[7 + 2 * i]
     return sub(mul(c, bx, f), mul(s, by, f), f), add(mul(s, bx, f), mul(c, by, f), f)
 
 
 def leg(x, xi, i, f):
-    """w_i = P + (Rb)_i − A_i, with (Rb)_i and P − A_i: ``(wx, wy, rbx, rby, px, py)``."""
-    rbx, rby = rotated(x[2], xi, i, f)
+    """w_i = P + (Rb)_i − A_i, with (Rb)_i and P − A_i: ``(wx, wy, rbx, rby, px, py)``; ``x``: :func:`pose_terms`."""
+    rbx = x[3 + 2 * i]
+    rby = x[4 + 2 * i]
     px = sub(x[0], xi[2 * i], f)  # x − a_ix
     py = sub(x[1], xi[2 * i + 1], f)
     return add(px, rbx, f), add(py, rby, f), rbx, rby, px, py
@@ -108,7 +126,11 @@ def b_diag(x, q, xi, f):
 
 def jac_q_dot(x, q, xi, dq, f):
     """B·dq (B diagonal)."""
-    bd = b_diag(x, q, xi, f)
+    return b_times(b_diag(x, q, xi, f), dq, f)
+
+
+def b_times(bd, dq, f):
+    """B·dq from B's diagonal ``bd`` (:func:`b_diag`): the compiled step computes ``bd`` once for its uses."""
     return mul(bd[0], dq[0], f), mul(bd[1], dq[1], f), mul(bd[2], dq[2], f)
 
 
@@ -123,8 +145,8 @@ def lce_sensitivity(x, q, xi, dq, dxi, f):
 
 def _sens_leg(x, q, xi, dq, dxi, i, f):
     wx, wy, _, _, _, _ = leg(x, xi, i, f)
-    c = cos(x[2], f)
-    s = sin(x[2], f)
+    c = x[9]  # cos φ, sin φ: pose_terms
+    s = x[10]
     t = mul(q[9 + i], add(dq[i], dxi[12 + i], f), f)  # −2 ρi (dqi + dδi)
     t = add(t, mul(scale(wx, -2.0, f), dxi[2 * i], f), f)
     t = add(t, mul(scale(wy, -2.0, f), dxi[2 * i + 1], f), f)
@@ -157,8 +179,12 @@ def ddm_acc(x, q, qd, qdd, tau, xi, dyn, eps, f):
     intervals of :data:`DYN_NAMES`; ``eps`` the platform-side bounds of each
     pose coordinate (N, N, N·m).
     """
-    rows = jac_x_rows(x, q, xi, f)
-    bd = b_diag(x, q, xi, f)
+    return ddm_acc_with(jac_x_rows(x, q, xi, f), b_diag(x, q, xi, f), qd, qdd, tau, dyn, eps, f)
+
+
+def ddm_acc_with(rows, bd, qd, qdd, tau, dyn, eps, f):
+    """:func:`ddm_acc` from A's rows and B's diagonal (:func:`jac_x_rows`, :func:`b_diag`), which the compiled
+    step has computed for FKM2 already."""
     g0 = div(_effort(qd, qdd, tau, dyn, 0, f), bd[0], f)
     g1 = div(_effort(qd, qdd, tau, dyn, 1, f), bd[1], f)
     g2 = div(_effort(qd, qdd, tau, dyn, 2, f), bd[2], f)
@@ -187,7 +213,8 @@ def hc4(x, q, xi, f):
     """
     X, Y, PHI = x[0], x[1], x[2]
     for i in range(3):
-        wx, wy, rbx, rby, _, _ = leg((X, Y, PHI), xi, i, f)
+        # the contracted X, Y with the box's (Rb)_i (pose_terms: they depend on φ only, which is kept)
+        wx, wy, rbx, rby, _, _ = leg((X, Y, PHI, x[3], x[4], x[5], x[6], x[7], x[8]), xi, i, f)
         rho2 = q[6 + i]
         uu = intersect(sqr(wx, f), sub(rho2, sqr(wy, f), f))
         vv = intersect(sqr(wy, f), sub(rho2, uu, f))
@@ -200,7 +227,11 @@ def hc4(x, q, xi, f):
 
 def near_type1(x, q, xi, f):
     """Whether B may be singular: a leg length that may vanish (a Type 1 singularity)."""
-    bd = b_diag(x, q, xi, f)
+    return b_singular(b_diag(x, q, xi, f))
+
+
+def b_singular(bd):
+    """:func:`near_type1` from B's diagonal ``bd``."""
     return possibly_zero(bd[0]) | possibly_zero(bd[1]) | possibly_zero(bd[2])
 
 

@@ -23,7 +23,9 @@ makes, to the float.
 from __future__ import annotations
 
 import math
+import time
 import types
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +34,8 @@ from ampt_cli.interval import Interval
 from ampt_cli.tracker import union_kernel as K
 from ampt_cli.tracker.union import CAUSES, Boxes
 
-__all__ = ["compiled_kernels", "track_compiled", "CompiledRuns", "warm_up", "PARALLEL_MIN_RUNS"]
+__all__ = ["compiled_kernels", "track_compiled", "CompiledRuns", "warm_up", "load_kernels", "KernelLoad",
+           "PARALLEL_MIN_RUNS"]
 
 PARALLEL_MIN_RUNS: int | None = 16  # batches at least this large use the parallel kernel (None: never)
 REFINE = 1  # enclose_flow's default refine passes
@@ -66,25 +69,88 @@ def compiled_kernels(hooks: types.ModuleType) -> dict:
         prange=prange,
         probe_nearest=probe_nearest,
     )
+    # The template's small functions are inlined (numba inline="always") and a run enters through one
+    # function, track_entry: numba links a callee's code into every caller it compiles, and optimises
+    # and generates the code of the whole again there, so each level of functions between the hooks
+    # and the entry compiled the hooks once more (hook_cells 5 times: itself, _contract_into,
+    # initial_boxes, _run, track_chunk_serial), and the two entries a run loaded held the same code
+    # twice.  _run and track_chunk_serial take more than 30 arguments, which CPython passes as *args
+    # and numba cannot inline: they stay functions (the parallel entry calls the same _run).
     built = {}
-    for name in K.TEMPLATE:
-        f0 = getattr(K, name)
+    for name in (*K.TEMPLATE, "track_entry"):
+        f0 = track_entry if name == "track_entry" else getattr(K, name)
         f = types.FunctionType(f0.__code__, g, name, f0.__defaults__, f0.__closure__)
         f.__qualname__ = f"{name}__{suffix}"
-        f.__module__ = K.__name__
-        parallel = name == "track_chunk_parallel"
-        d = njit(cache=True, error_model="numpy", parallel=parallel)(f)
+        f.__module__ = f0.__module__
+        entry = name in ("track_entry", "track_chunk_parallel", "track_chunk_serial", "_run")
+        d = njit(cache=True, error_model="numpy", parallel=name == "track_chunk_parallel",
+                 inline="never" if entry else "always")(f)
         g[name] = built[name] = d
     _flush_stale(built, hooks)
     _BUILT[key] = built
     return built
 
 
+def track_entry(
+    q0, x0, v0, dom, n_steps, k0, par, dyn, pcells, eps_w,
+    kmax, refine, delta, epsilon, pose_split, newton_iterations,
+    one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
+    sbox, smode, suniq, snear, scells, scount, status, stop_code, stop_step,
+    hrec, irec, rrec, brec, bmode, want_boxes, fast,
+):
+    """The serial tracker's one compiled entry (a template, bound per robot by :func:`compiled_kernels`).
+
+    The initial boxes of the runs of ``q0 (R, 2, m)`` when it holds any
+    (``union_kernel.initial_boxes``), else the steps ``k0 ..`` of ``dom``
+    (``union_kernel.track_chunk_serial``): one function for a run to load
+    from numba's cache, holding the hooks' code once.
+    """
+    if q0.shape[0] > 0:
+        initial_boxes(q0, x0, v0, pcells, pose_split, newton_iterations, one_box, cap, wgt, rho,  # noqa: F821
+                      sbox, smode, suniq, snear, scells, scount, fast)
+    else:
+        for r in range(dom.shape[0]):  # union_kernel.track_chunk_serial, one level of calls less
+            _run(  # noqa: F821 - bound by compiled_kernels
+                r, dom, n_steps, k0, par, dyn, pcells, eps_w,
+                kmax, refine, delta, epsilon, pose_split, newton_iterations,
+                one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
+                sbox, smode, suniq, snear, scells, scount, status, stop_code, stop_step,
+                hrec, irec, rrec, brec, bmode, want_boxes, fast,
+            )
+
+
+def _no_runs(m: int, n: int) -> tuple:
+    """``q0, x0, v0`` of no run: :func:`track_entry` tracks steps."""
+    return np.zeros((0, 2, m)), np.zeros((0, 2, n)), np.zeros((0, 2, n))
+
+
+def _no_steps(nr: int, n: int, ndom: int) -> tuple:
+    """``dom, hrec, irec, rrec, brec, bmode`` of no step (the initial boxes' call of :func:`track_entry`)."""
+    return (np.zeros((nr, 0, 2, ndom)), np.zeros((nr, 0, K.NHULL, 2, n)), np.zeros((nr, 0, K.NREC), np.int64),
+            np.zeros((nr, 0, 3, 3), np.int64), np.zeros((nr, 0, 1, 2, 2 * n)), np.zeros((nr, 0, 1), np.int8))
+
+
+def _initial(kern, q0, x0, v0, par, dyn, pcells, eps_w, options, pose, one_box, cap, wgt, pscale, state, fast):
+    """The initial boxes of the runs of ``q0`` into ``state`` (sbox .. scount) through :func:`track_entry`."""
+    o, rules = options, options.rules
+    nr, n = x0.shape[0], x0.shape[2]
+    dom, hrec, irec, rrec, brec, bmode = _no_steps(nr, n, 1 + 6 * q0.shape[2])
+    z = np.zeros(nr, np.int64)
+    kern["track_entry"](
+        q0, x0, v0, dom, z, 0, par, dyn, pcells, eps_w,
+        int(o.kmax), REFINE, float(o.delta), float(o.epsilon), pose, int(o.newton_iterations),
+        one_box, cap, wgt, pscale, float(rules.split_width), int(rules.split_passes),
+        int(rules.retry_depth), float(rules.absorb), float(o.diverged_width),
+        *state, z.copy(), z.copy(), z.copy(), hrec, irec, rrec, brec, bmode, False, fast,
+    )
+
+
 def _flush_stale(built: dict, hooks) -> None:
     from ampt_cli.interval import jit as jit_module
     from ampt_cli.tracker.jit_cache import flush_stale
 
-    parts = [Path(K.__file__), *getattr(hooks, "SOURCES", (Path(hooks.__file__), Path(jit_module.__file__)))]
+    parts = [Path(K.__file__), Path(__file__),
+             *getattr(hooks, "SOURCES", (Path(hooks.__file__), Path(jit_module.__file__)))]
     first = next(iter(built.values()))
     # one marker per robot: the specialisations of two robots have different sources
     flush_stale(built, parts, getattr(getattr(first, "py_func", None), "__qualname__", next(iter(built))))
@@ -162,15 +228,17 @@ class CompiledRuns:
         q0 = np.stack([np.stack([r.q0.lo, r.q0.hi]) for r in runs])
         x0 = np.stack([np.stack([r.x0.lo, r.x0.hi]) for r in runs])
         v0 = np.stack([np.stack([r.v0.lo, r.v0.hi]) for r in runs])
-        self.kern["initial_boxes"](q0, x0, v0, self.pcells, self.pose, int(options.newton_iterations), self.one_box,
-                                   cap, self.wgt, float(rules.absorb), self.sbox, self.smode,
-                                   self.suniq, self.snear, self.scells, self.scount, rounds_to_nearest())
-        for r in range(nr):
-            start_boxes(outcomes[r], self.smode[r, : self.scount[r]], status, r)
-        self.status = np.ascontiguousarray(status, dtype=np.int64)
         from ampt_cli.tracker.run import platform_bounds
 
         self.eps_w = np.ascontiguousarray(platform_bounds(robot, runs))
+        state = (self.sbox, self.smode, self.suniq, self.snear, self.scells, self.scount)
+        if nr:
+            _initial(self.kern, q0, x0, v0, self.par, self.dyn, self.pcells, self.eps_w, options, self.pose,
+                     self.one_box, cap, self.wgt, self.pscale, state, rounds_to_nearest())
+        self._none = _no_runs(robot.n_joint, n)
+        for r in range(nr):
+            start_boxes(outcomes[r], self.smode[r, : self.scount[r]], status, r)
+        self.status = np.ascontiguousarray(status, dtype=np.int64)
         self.n_steps = np.asarray(n_steps, dtype=np.int64).copy()
         self.n_steps[self.n_steps < 0] = np.iinfo(np.int64).max  # unknown: never the last step
         self.want = bool(keep_boxes and need_rows)
@@ -217,7 +285,7 @@ class CompiledRuns:
         if self.parallel:
             self.kern["track_chunk_parallel"](*args, fast, PROBE)
         else:
-            self.kern["track_chunk_serial"](*args, fast)
+            self.kern["track_entry"](*self._none, *args, fast)
         for r in range(self.nr):
             if before[r] != 0:
                 continue
@@ -491,8 +559,8 @@ def warm_up(robot, options, parallel: bool = False) -> None:
     from ampt_cli.tracker.union import weights
 
     wgt = weights(n, float(options.rules.split_horizon))
-    kern["initial_boxes"](q0, x0, x0.copy(), pcells, pose, int(options.newton_iterations), not options.rules.union, cap,
-                          wgt, float(options.rules.absorb), *state, fast)
+    _initial(kern, q0, x0, x0.copy(), par, robot.dyn_array(), pcells, np.zeros((1, n)), options, pose,
+             not options.rules.union, cap, wgt, np.ones(n), state, fast)
     args = (
         np.zeros((1, 1, 2, ndom)), np.zeros(1, np.int64), 0, par, robot.dyn_array(), pcells, np.zeros((1, n)),
         int(options.kmax), REFINE, float(options.delta), float(options.epsilon), pose, int(options.newton_iterations),
@@ -502,6 +570,60 @@ def warm_up(robot, options, parallel: bool = False) -> None:
         np.empty((1, 1, K.NHULL, 2, n)), np.zeros((1, 1, K.NREC), np.int64), np.zeros((1, 1, 3, 3), np.int64),
         np.empty((1, 1, 1, 2, nx)), np.zeros((1, 1, 1), np.int8), False,
     )
-    kern["track_chunk_serial"](*args, fast)
+    kern["track_entry"](*_no_runs(m, n), *args, fast)
     if parallel:
         kern["track_chunk_parallel"](*args, fast, PROBE)
+
+
+ROBOT_LABELS = {"fivebar": "five-bar", "rpr3": "3-RPR"}
+"""The robot's name in messages, by the suffix of its compiled functions."""
+COMPILE_ESTIMATE_S = {"fivebar": 30, "rpr3": 40}
+"""What a compile from an empty cache took on a 2-core machine (bench/README.md), for the message."""
+
+
+@dataclass
+class KernelLoad:
+    """How a robot's kernels were made ready: ``compiled`` (a cache miss) or loaded, in ``seconds``."""
+
+    robot: str
+    compiled: bool
+    seconds: float
+    where: str
+
+
+def _suffix(hooks) -> str:
+    return hooks.__name__.rsplit(".", 1)[-1]
+
+
+def load_kernels(robot, options, parallel: bool = False, notice=None) -> KernelLoad:
+    """:func:`warm_up`, timed, telling ``notice`` first when the kernels are not in numba's cache.
+
+    ``notice`` (or None) has ``start(robot_label, estimate_s)`` and
+    ``stop(robot_label, seconds, where, ok)`` (``cli/jit_notice.py``): a
+    compile takes tens of seconds, once per machine, ampt and numba version,
+    and must not look like a hang.  The cache miss is read from numba's index
+    files (``jit_cache.cached``), before anything is loaded.
+    """
+    from ampt_cli.tracker.jit_cache import cache_folder, cached
+
+    t0 = time.perf_counter()
+    hooks = robot.compiled_hooks
+    kern = compiled_kernels(hooks)
+    entries = [kern["track_entry"], hooks.hook_param_cells]
+    if parallel:
+        entries.append(kern["track_chunk_parallel"])
+    cold = not cached(entries)
+    suffix = _suffix(hooks)
+    label = ROBOT_LABELS.get(suffix, suffix)
+    where = cache_folder(kern["track_entry"])
+    if cold and notice is not None:
+        notice.start(label, COMPILE_ESTIMATE_S.get(suffix, 60))
+    ok = False
+    try:
+        warm_up(robot, options, parallel=parallel)
+        ok = True
+    finally:
+        seconds = time.perf_counter() - t0
+        if cold and notice is not None:
+            notice.stop(label, seconds, where, ok)
+    return KernelLoad(robot=label, compiled=cold, seconds=seconds, where=where)

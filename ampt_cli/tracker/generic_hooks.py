@@ -35,8 +35,9 @@ from collections import namedtuple
 import numpy as np
 
 # -- placeholders, bound per robot by build_hooks --------------------------------------------
-eq_joints = eq_lce = eq_jac_x_rows = eq_jac_q_dot = eq_lce_sensitivity = eq_fkm2_rhs = eq_ddm_acc = None
-eq_hc4 = eq_near_type1 = eq_in_workspace = eq_pose_tuple = eq_joint_tuple = eq_param_tuple = eq_dyn_tuple = None
+eq_joints = eq_pose_terms = eq_lce = eq_jac_x_rows = eq_b_diag = eq_b_times = eq_lce_sensitivity = eq_fkm2_rhs = None
+eq_ddm_acc_with = eq_b_singular = None
+eq_hc4 = eq_in_workspace = eq_pose_tuple = eq_joint_tuple = eq_param_tuple = eq_dyn_tuple = None
 N = 3  # pose coordinates
 M = 3  # joints
 P = 15  # geometric parameters
@@ -76,12 +77,12 @@ def _put_rows(rows, out, k):
 # ------------------------------------------------------------------ linear algebra (interval/linalg.py)
 def _point_inverse(m, c):
     """``linalg.point_inverse`` of the float matrix ``m (n, n)`` into ``c``: identity where singular."""
-    n = m.shape[0]
-    if n == 2:
+    # N (the robot's pose size) is a constant of the compiled copy: numba prunes the other branch
+    if N == 2:
         c00, c01, c10, c11 = j_point_inverse2(m[0, 0], m[0, 1], m[1, 0], m[1, 1])
         c[0, 0], c[0, 1], c[1, 0], c[1, 1] = c00, c01, c10, c11
         return
-    if n == 3:
+    if N == 3:
         a = m
         k00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
         k01 = -(a[1, 0] * a[2, 2] - a[1, 2] * a[2, 0])
@@ -151,8 +152,7 @@ def _sweep(ca, cr, x, fast):
 
 def _det_sign(a, fast):
     """Sign of det A over the box (``linalg.det2`` / ``det3`` by cofactors): +1, -1, or 0."""
-    n = a.shape[0]
-    if n == 2:
+    if N == 2:  # a constant: one branch is compiled
         ml, mh = j_mul(a[0, 0, 0], a[0, 0, 1], a[1, 1, 0], a[1, 1, 1], fast)
         nl, nh = j_mul(a[0, 1, 0], a[0, 1, 1], a[1, 0, 0], a[1, 0, 1], fast)
         dl, dh = j_sub(ml, mh, nl, nh, fast)
@@ -178,12 +178,13 @@ def _det2(a, r0, r1, c0, c1, fast):
 def _accel(xg, vg, qs, qd, qdd, tau, xit, dyn, eps, fast, s, out):
     """F(x, ẋ) = [FKM2] ∩ [DDM-acc] over the boxes ``xg, vg (n, 2)`` into ``out``; False when empty."""
     n = N
-    xt = eq_pose_tuple(xg)
+    xt = eq_pose_terms(eq_pose_tuple(xg), xit, fast)  # once per box and evaluation, for all four equations
     vt = eq_pose_tuple(vg)
-    ddm = eq_ddm_acc(xt, qs, qd, qdd, tau, xit, dyn, eps, fast)
-    rows = eq_jac_x_rows(xt, qs, xit, fast)
+    rows = eq_jac_x_rows(xt, qs, xit, fast)  # A and B once, for DDM-acc and FKM2
+    bd = eq_b_diag(xt, qs, xit, fast)
+    ddm = eq_ddm_acc_with(rows, bd, qd, qdd, tau, dyn, eps, fast)
     b = eq_fkm2_rhs(xt, vt, qs, qd, xit, fast)
-    bq = eq_jac_q_dot(xt, qs, xit, qdd, fast)
+    bq = eq_b_times(bd, qdd, fast)
     _put(ddm, out, n)
     _put_rows(rows, s.a, n)
     for i in range(n):
@@ -215,24 +216,30 @@ def hook_flow(inp, par, dyn, eps_w, pre, st, fl, kmax, refine, delta, epsilon, f
         v0[i, 0], v0[i, 1] = inp[0, 0, n + i], inp[1, 0, n + i]
     xg = s.xg
     vg = s.vg
-    xg[:, :] = x0
-    vg[:, :] = v0
+    for i in range(n):  # element by element: a slice assignment compiles numba's shape-error message (seconds)
+        xg[i, 0], xg[i, 1] = x0[i, 0], x0[i, 1]
+        vg[i, 0], vg[i, 1] = v0[i, 0], v0[i, 1]
     t2 = j_up(j_up(h * h, fast) / 2.0, fast)  # [0, h]² / 2 = [0, t2]
     proved = False
     empty = False
     iters = 0
     extra = 0
     fg = s.fg
-    for _ in range(kmax):
+    # at most kmax inflations, then F once more over the last boxes: one loop, so that _accel is inlined
+    # (and compiled) once, not twice
+    it = 0
+    while True:
         todo = not proved and not empty
         refining = proved and not empty and extra < refine
-        if not (todo or refining):
-            break
-        if todo:
+        last = it >= kmax or not (todo or refining)
+        if todo and not last:
             for i in range(n):
                 xg[i, 0], xg[i, 1] = j_inflate(xg[i, 0], xg[i, 1], delta, epsilon, fast)
                 vg[i, 0], vg[i, 1] = j_inflate(vg[i, 0], vg[i, 1], delta, epsilon, fast)
         alive = _accel(xg, vg, qs, qd, qdd, tau, xit, dynt, eps, fast, s, fg)
+        if last:
+            break
+        it += 1
         dead = not alive
         if dead:
             empty = True
@@ -263,9 +270,9 @@ def hook_flow(inp, par, dyn, eps_w, pre, st, fl, kmax, refine, delta, epsilon, f
                 xg[i, 0], xg[i, 1] = j_intersect(s.xu[i, 0], s.xu[i, 1], xg[i, 0], xg[i, 1])
                 vg[i, 0], vg[i, 1] = j_intersect(s.vu[i, 0], s.vu[i, 1], vg[i, 0], vg[i, 1])
         elif todo and not dead:  # unproven rows go on from xU
-            xg[:, :] = s.xu
-            vg[:, :] = s.vu
-    alive = _accel(xg, vg, qs, qd, qdd, tau, xit, dynt, eps, fast, s, fg)
+            for i in range(n):
+                xg[i, 0], xg[i, 1] = s.xu[i, 0], s.xu[i, 1]
+                vg[i, 0], vg[i, 1] = s.vu[i, 0], s.vu[i, 1]
     if not alive and proved:
         empty = True
     proved = proved and not empty
@@ -387,8 +394,8 @@ def _newton(x, q, qm_t, xi, pm_t, dqt, dxit, s, fast):
     for i in range(n):
         xm[i] = j_mid(x[i, 0], x[i, 1])
         s.pt[i, 0] = s.pt[i, 1] = xm[i]
-    f0 = eq_lce(eq_pose_tuple(s.pt), qm_t, pm_t, fast)
-    xt = eq_pose_tuple(x)
+    f0 = eq_lce(eq_pose_terms(eq_pose_tuple(s.pt), pm_t, fast), qm_t, pm_t, fast)
+    xt = eq_pose_terms(eq_pose_tuple(x), xi, fast)
     sens = eq_lce_sensitivity(xt, q, xi, dqt, dxit, fast)
     rows = eq_jac_x_rows(xt, q, xi, fast)
     _put_rows(rows, s.a, n)
@@ -481,7 +488,7 @@ def hook_cells(inp, pcells, pc, xp, vp, pose_split, newton_iterations, fast, grp
                 kk = rest % parts
                 rest //= parts
                 x[i, 0], x[i, 1] = _cut(xp[0, i], xp[1, i], kk, parts)
-            res = eq_hc4(eq_pose_tuple(x), qx, xi, fast)
+            res = eq_hc4(eq_pose_terms(eq_pose_tuple(x), xi, fast), qx, xi, fast)
             alive = True
             for i in range(n):
                 x[i, 0], x[i, 1] = res[i][0], res[i][1]
@@ -502,21 +509,23 @@ def hook_cells(inp, pcells, pc, xp, vp, pose_split, newton_iterations, fast, grp
                     break
             if not alive:
                 continue
-            xt = eq_pose_tuple(x)
+            xt = eq_pose_terms(eq_pose_tuple(x), xi, fast)
             rows = eq_jac_x_rows(xt, qx, xi, fast)
             _put_rows(rows, s.a, n)
-            bq = eq_jac_q_dot(xt, qx, xi, qd, fast)
+            bd = eq_b_diag(xt, qx, xi, fast)  # once, for B q̇ and the Type 1 test
+            bq = eq_b_times(bd, qd, fast)
             for i in range(n):
                 s.r[i, 0], s.r[i, 1] = -bq[i][1], -bq[i][0]  # -B q̇
                 v[i, 0], v[i, 1] = vp[0, i], vp[1, i]
             _precondition(s.a, s.r, s.ca, s.cr, s.mm, s.c, fast)
-            ok = _sweep(s.ca, s.cr, v, fast)
-            if ok:
-                ok = _sweep(s.ca, s.cr, v, fast)
+            ok = True
+            for _ in range(2):  # two sweeps, the second on a live box (one call site: inlined once)
+                if ok:
+                    ok = _sweep(s.ca, s.cr, v, fast)
             if not ok:
                 continue
             mode = _det_sign(s.a, fast)
-            t1 = eq_near_type1(xt, qx, xi, fast)
+            t1 = eq_b_singular(bd)
             g = 0 if mode > 0 else (1 if mode < 0 else 2)
             gfl[g, 0] += 1
             if not unique:
@@ -565,8 +574,8 @@ def build_hooks(equations):
     n, m = equations.N_POSE, equations.N_JOINT
     g = dict(globals())
     g.update({f"eq_{name}": getattr(eqs, name) for name in (
-        "joints", "lce", "jac_x_rows", "jac_q_dot", "lce_sensitivity", "fkm2_rhs", "ddm_acc", "hc4", "near_type1",
-        "in_workspace", "pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple")})
+        "joints", "pose_terms", "lce", "jac_x_rows", "b_diag", "b_times", "lce_sensitivity", "fkm2_rhs", "ddm_acc_with",
+        "hc4", "b_singular", "in_workspace", "pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple")})
     g.update(N=n, M=m, P=len(equations.PARAM_NAMES), NDYN=len(equations.DYN_NAMES),
              j_add=J.add, j_sub=J.sub, j_mul=J.mul, j_mul_point=J.mul_point, j_mul_rev=J.mul_rev,
              j_intersect=J.intersect, j_mid=J.mid, j_inflate=J.inflate, j_interior=J.interior, j_sqr=J.sqr,

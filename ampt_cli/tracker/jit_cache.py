@@ -15,7 +15,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-__all__ = ["flush_stale"]
+__all__ = ["flush_stale", "cached", "cache_folder"]
 
 
 def flush_stale(dispatchers: dict, sources, tag: str) -> None:
@@ -36,3 +36,33 @@ def flush_stale(dispatchers: dict, sources, tag: str) -> None:
         marker.write_text(digest + "\n")
     except (OSError, AttributeError, StopIteration):
         pass
+
+
+def cached(dispatchers) -> bool:
+    """Whether numba's disk cache holds an entry of every one of ``dispatchers`` for this machine's CPU.
+
+    Reads numba's index files only (a few kB, no code loaded): an index is
+    empty when its source changed or it was written by another numba version
+    (numba's own rules), and its keys name the CPU the code was compiled for.
+    Anything unexpected (no cache, another numba layout) counts as not cached:
+    the caller then says that it compiles, which at worst is a load.
+    """
+    try:
+        from numba.core.registry import cpu_target
+
+        magic = cpu_target.target_context.codegen().magic_tuple()
+        for d in dispatchers:
+            index = d._cache._cache_file._load_index()
+            if not any(isinstance(k, tuple) and len(k) > 1 and k[1] == magic for k in index):
+                return False
+        return True
+    except Exception:  # noqa: BLE001 - numba internals: a wrong guess only changes a message
+        return False
+
+
+def cache_folder(dispatcher) -> str:
+    """The folder numba caches ``dispatcher`` in (``NUMBA_CACHE_DIR`` or a ``__pycache__``)."""
+    try:
+        return str(dispatcher._cache.cache_path)
+    except AttributeError:
+        return "(no disk cache)"

@@ -113,6 +113,26 @@ def _nearly_in(b, a, wgt, rho):
     return True
 
 
+# element by element: a slice assignment (a[i, :, :] = b[j, :, :]) makes numba compile its shape-error
+# message, string formatting included, several seconds of a first compile
+def _copy1(dst, src):
+    for a in range(dst.shape[0]):
+        dst[a] = src[a]
+
+
+def _copy2(dst, src):
+    for a in range(dst.shape[0]):
+        for b in range(dst.shape[1]):
+            dst[a, b] = src[a, b]
+
+
+def _copy3(dst, src):
+    for a in range(dst.shape[0]):
+        for b in range(dst.shape[1]):
+            for c in range(dst.shape[2]):
+                dst[a, b, c] = src[a, b, c]
+
+
 def _merge_into(box, mode, uniq, near, cells, a, b, n):
     for c in range(2 * n):
         box[a, 0, c] = min(box[a, 0, c], box[b, 0, c])
@@ -126,7 +146,7 @@ def _merge_into(box, mode, uniq, near, cells, a, b, n):
 def _remove(box, mode, uniq, near, cells, j, count):
     """Remove row j of the first ``count`` rows, keeping the order."""
     for i in range(j, count - 1):
-        box[i, :, :] = box[i + 1, :, :]
+        _copy2(box[i], box[i + 1])
         mode[i] = mode[i + 1]
         uniq[i] = uniq[i + 1]
         near[i] = near[i + 1]
@@ -262,7 +282,7 @@ def _run(
         # -- 1. predict every box
         nrow = scount[r]
         for i in range(nrow):
-            rbox[i, :, :] = sbox[r, i, :, :]
+            _copy2(rbox[i], sbox[r, i])
             rmode[i] = smode[r, i]
             rdepth[i] = 0
             for j in range(nx):
@@ -283,7 +303,7 @@ def _run(
                         _bisect(rbox[i], half_a, half_b, wgt)
                         for h in range(2):
                             src = half_a if h == 0 else half_b
-                            tbox[t, :, :] = src[:, :]
+                            _copy2(tbox[t], src)
                             tmode[t] = rmode[i]
                             tdepth[t] = rdepth[i] + 1
                             for j in range(nx):
@@ -293,19 +313,19 @@ def _run(
                                        tout[t], tflg[t])
                             t += 1
                     else:
-                        tbox[t, :, :] = rbox[i, :, :]
+                        _copy2(tbox[t], rbox[i])
                         tmode[t] = rmode[i]
                         tdepth[t] = rdepth[i]
-                        tout[t, :, :, :] = rout[i, :, :, :]
-                        tflg[t, :] = rflg[i, :]
+                        _copy3(tout[t], rout[i])
+                        _copy1(tflg[t], rflg[i])
                         t += 1
                 nrow = t
                 for i in range(nrow):
-                    rbox[i, :, :] = tbox[i, :, :]
+                    _copy2(rbox[i], tbox[i])
                     rmode[i] = tmode[i]
                     rdepth[i] = tdepth[i]
-                    rout[i, :, :, :] = tout[i, :, :, :]
-                    rflg[i, :] = tflg[i, :]
+                    _copy3(rout[i], tout[i])
+                    _copy1(rflg[i], tflg[i])
         # -- 2. contract the proved rows
         for a in range(3):
             for b in range(3):
@@ -386,7 +406,7 @@ def _run(
                 kc = 0
                 for i in range(ncount):
                     if not chosen[i]:
-                        kbox[kc, :, :] = nbox[i, :, :]
+                        _copy2(kbox[kc], nbox[i])
                         kmode[kc] = nmode[i]
                         kuniq[kc] = nuniq[i]
                         knear[kc] = nnear[i]
@@ -402,7 +422,7 @@ def _run(
                     if kc == before:
                         rrec[r, kk, CAUSE_LCE, _mode_index(nmode[i])] += 1
                 for i in range(kc):
-                    nbox[i, :, :] = kbox[i, :, :]
+                    _copy2(nbox[i], kbox[i])
                     nmode[i] = kmode[i]
                     nuniq[i] = kuniq[i]
                     nnear[i] = knear[i]
@@ -482,12 +502,12 @@ def _run(
         irec[r, kk, R_BOXES] = ncount
         if want_boxes:
             for i in range(ncount):
-                brec[r, kk, i, :, :] = nbox[i, :, :]
+                _copy2(brec[r, kk, i], nbox[i])
                 bmode[r, kk, i] = nmode[i]
             for i in range(ncount, brec.shape[2]):
                 bmode[r, kk, i] = 2  # no box
         for i in range(ncount):
-            sbox[r, i, :, :] = nbox[i, :, :]
+            _copy2(sbox[r, i], nbox[i])
             smode[r, i] = nmode[i]
             suniq[r, i] = nuniq[i]
             snear[r, i] = nnear[i]
@@ -613,7 +633,8 @@ def initial_boxes(q0, x0, v0, pcells, pose_split, newton_iterations, one_box, ca
 
 
 TEMPLATE = (
-    "_mode_index", "_group_mode", "_widest", "_bisect", "_scaled", "_nearly_in", "_merge_into", "_remove",
+    "_mode_index", "_group_mode", "_widest", "_bisect", "_scaled", "_nearly_in", "_copy1", "_copy2", "_copy3",
+    "_merge_into", "_remove",
     "_absorb", "_merge_to_cap", "_contract_into", "_run", "track_chunk_serial", "track_chunk_parallel",
     "initial_boxes",
 )
