@@ -135,8 +135,14 @@ def certificate_warnings(outcome: RunOutcome) -> list[str]:
     ]
 
 
-def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds: float) -> dict[str, Any]:
-    """The ``summary.json`` content (keys documented in docs/tracker.md)."""
+def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds: float,
+               kernels=None) -> dict[str, Any]:
+    """The ``summary.json`` content (keys documented in docs/tracker.md).
+
+    ``seconds``: the tracking loop alone; ``kernels``: the ``KernelLoad`` of
+    the compiled kernels made ready before it (a compile on a cache miss, else
+    a load from numba's cache), or None (the numpy reference, a baseline).
+    """
     from ampt_cli.robots.base import effort_unit
 
     d = outcome.to_dict()
@@ -155,6 +161,9 @@ def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds:
             "timing": {
                 "steps": outcome.steps,
                 "seconds": seconds,
+                "track_s": seconds,
+                "compile_s": kernels.seconds if kernels is not None and kernels.compiled else 0.0,
+                "load_s": kernels.seconds if kernels is not None and not kernels.compiled else 0.0,
                 "ms_per_step": 1000.0 * seconds / outcome.steps if outcome.steps else None,
             },
             "versions": {
@@ -190,6 +199,7 @@ def track_log(
     backend: str = "auto",
     dpi: int = 110,
     plot_format: str = "png",
+    on_compile=None,
 ) -> TrackResult:
     """Track one recording and write its reports (when ``out_dir`` is given).
 
@@ -202,7 +212,9 @@ def track_log(
     the run is complete.  ``backend`` is ``TrackOptions.backend`` (``auto``:
     the robot's compiled kernel when it has one; ``numpy``: the reference).
     With ``plot``, the figures are written as ``plot_format`` (png, pdf,
-    svg) at ``dpi``.
+    svg) at ``dpi``.  The compiled kernels are made ready before the
+    tracking starts (``tracker.compiled.load_kernels``), timed apart;
+    ``on_compile`` is told when that is a compile (``cli/jit_notice.py``).
     """
     from ampt_cli.report import StepWriter, finish_reports
     from ampt_cli.report.outdir import claim
@@ -243,13 +255,21 @@ def track_log(
             writer = stack.enter_context(StepWriter(steps_path, fmt, boxes_path=boxes_path,
                                                     pose_names=pose_names(robot)))
             sink = lambda _i, rows: writer.add(rows)  # noqa: E731
+        kernels = None
+        if method == "dynamics":
+            from ampt_cli.tracker.run import _compiled_hooks
+
+            if _compiled_hooks(robot, options) is not None:
+                from ampt_cli.tracker.compiled import load_kernels
+
+                kernels = load_kernels(robot, options, notice=on_compile)
         t0 = time.perf_counter()
         (outcome,) = track_batch(robot, [spec], options, on_steps=sink, progress=progress,
                                  keep_boxes=out_dir is not None)
         seconds = time.perf_counter() - t0
         if outcome.verdict == "empty" and outcome.stop_step == 0:
             raise InputError(initial_box_message(str(log_path), spec, rec))
-    summary = summary_of(outcome, cfg, robot, rec, seconds)
+    summary = summary_of(outcome, cfg, robot, rec, seconds, kernels)
     summary["method"] = method
     if method in bounds:
         summary[method] = bounds[method]

@@ -10,6 +10,10 @@ OUT="${OUT:-out/demo}"
 echo "\$ ampt --version"
 "$AMPT" --version
 echo
+# the robots' compiled kernels, once per machine (and ampt / numba version): the tracks below load them
+echo "\$ ampt warmup --all"
+"$AMPT" warmup --all
+echo
 echo "\$ ampt config check configs/dextar.toml"
 "$AMPT" config check configs/dextar.toml
 echo

@@ -9,7 +9,6 @@ from typing import Optional
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-from rich.table import Table
 
 from ampt_cli.cli.options import (
     CONFIG_OPTION, DPI_OPTION, PLOT_FORMAT_OPTION, SET_OPTION, VAR_OPTION, run_cli, with_var,
@@ -74,7 +73,9 @@ def track(
         raise InputError(f"--format: {fmt!r} is not a table format (expected parquet or csv)")
     out_dir = out if out is not None else log.with_name(log.name + ".ampt")
     console = Console(stderr=True)
-    with Progress(
+    # started at the first step only: a kernel compile before it shows its own spinner (cli/jit_notice.py),
+    # and rich runs one live display at a time
+    bar = Progress(
         TextColumn("[bold]tracking[/] " + log.name),
         BarColumn(),
         TextColumn("{task.completed}/{task.total} steps"),
@@ -82,8 +83,19 @@ def track(
         console=console,
         transient=True,
         disable=with_json or not console.is_terminal,
-    ) as bar:
-        task = bar.add_task("track", total=None)
+    )
+    task = None
+
+    def progress(k: int, n: int) -> None:
+        nonlocal task
+        if task is None:
+            bar.start()
+            task = bar.add_task("track", total=n)
+        bar.update(task, completed=k, total=n)
+
+    from ampt_cli.cli.jit_notice import CompileNotice
+
+    try:
         result = track_log(
             log,
             config,
@@ -97,8 +109,11 @@ def track(
             plot=plot,
             dpi=dpi,
             plot_format=plot_format,
-            progress=lambda k, n: bar.update(task, completed=k, total=n),
+            progress=progress,
+            on_compile=CompileNotice(),
         )
+    finally:
+        bar.stop()
     s = result.summary
     if with_json:
         import json
@@ -114,6 +129,8 @@ def track(
 
 
 def _print_summary(s: dict, files: dict) -> None:
+    from rich.table import Table  # not for --json
+
     out = Console()
     method = f" ({s['method']})" if s.get("method") else ""  # a baseline (ampt_cli/compare.py)
     t = Table(title=f"{s['name']}: {SYMBOLS[s['verdict']]} {s['verdict']}{method}", show_header=False)
@@ -137,7 +154,10 @@ def _print_summary(s: dict, files: dict) -> None:
         t.add_row("branches", ", ".join(
             f"{b['mode']:+d}: {b['boxes']} box(es), {b['pose_width'] * 1000:.2f} mm" for b in s["branches"]
         ))
-    t.add_row("steps", f"{s['timing']['steps']} in {s['timing']['seconds']:.2f} s")
+    tm = s["timing"]
+    ready = (f" (+ {tm['compile_s']:.1f} s compiling the kernels)" if tm.get("compile_s")
+             else (f" (+ {tm['load_s']:.2f} s loading the kernels)" if tm.get("load_s") else ""))
+    t.add_row("steps", f"{tm['steps']} in {tm['seconds']:.2f} s{ready}")
     for w in s["warnings"]:
         t.add_row("warning", w)
     t.add_row("config", s["config"])  # which file: --config, ./configs/dextar.toml or the shipped copy
