@@ -722,9 +722,11 @@ def test_angle_overflowing_in_conversion(tmp_path):
     assert "row 2, column 'q1': the angle overflows when converted to rad" in text
 
 
-def test_csv_fast_and_exact_paths_agree(tmp_path):
+def test_csv_fast_and_exact_paths_agree(tmp_path, monkeypatch):
+    from ampt_cli.io import csv_reader
     from ampt_cli.io.csv_reader import _fast_table, read_csv_table
 
+    monkeypatch.setattr(csv_reader, "_PANDAS_MIN_ROWS", 0)  # the pandas path from the first row on
     rng = np.random.default_rng(7)
     data = rng.standard_normal((400, 5)) * 10.0 ** rng.integers(-300, 300, (400, 5))
     text = fx.csv_text(data, meta=("s,rad,rad,N*m,N*m",)).replace("\n", "\r\n", 7)
@@ -742,6 +744,8 @@ def test_csv_fast_and_exact_paths_agree(tmp_path):
         np.testing.assert_array_equal(fast.column(j).values, data[:, j])
     assert [fast.row_label(i) for i in (0, 5, 399)] == [exact.row_label(i) for i in (0, 5, 399)]
     assert fast.row_label(0) == "row 3"
+    monkeypatch.setattr(csv_reader, "_PANDAS_MIN_ROWS", 401)  # a short file: the exact path, same values
+    assert _fast_table(text, "x.csv", ",", False) is None
 
 
 def test_missing_file_and_folder_are_one_line_log_errors(tmp_path):

@@ -31,8 +31,9 @@ allowed), UTF-16 with a BOM, or else Latin-1; content with NUL or other
 control bytes (anything below 0x20 but tab, line feed, vertical tab, form
 feed and carriage return, and 0x7f) is not a CSV file.
 
-Two paths, same values and row numbers.  A plain file (no quotes in the
-data rows, every cell a number) is parsed by ``pandas.read_csv`` (C engine,
+Two paths, same values and row numbers.  A plain file of at least
+:data:`_PANDAS_MIN_ROWS` data rows (no quotes in the data rows, every cell a
+number) is parsed by ``pandas.read_csv`` (C engine,
 whose default float parser is correctly rounded, as ``float`` is) once the
 header and metadata rows are found and the line of every data row is
 recorded.  Anything else (quotes, text, empty cells, NaN, ragged rows) goes
@@ -50,7 +51,6 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from ..errors import LogError
 from .table import Column, Table, parse_cells
@@ -190,6 +190,10 @@ def _cells(line: str, delimiter: str) -> list[str]:
     return [c.strip() for c in next(csv.reader([line], delimiter=delimiter, skipinitialspace=True), [])]
 
 
+_PANDAS_MIN_ROWS = 5000
+"""Below this many data rows a plain file takes the exact path too: the same values, no pandas import."""
+
+
 def _fast_table(text: str, source: str, delimiter: str, dc: bool, header: bool = True) -> Table | None:
     """``pandas.read_csv`` on a plain file (data rows without quotes, all numbers).
 
@@ -212,9 +216,13 @@ def _fast_table(text: str, source: str, delimiter: str, dc: bool, header: bool =
         return None
     if any(line.count('"') % 2 for _, line in rows[:start]):
         return None  # a quoted line break in the header: line numbers would differ
+    if len(rows) - start < _PANDAS_MIN_ROWS:
+        return None  # the exact path, as fast at this size, without pandas' import (0.3-0.6 s)
     body = "\n".join(line for _, line in rows[start:])
     if '"' in body:
         return None
+    import pandas as pd
+
     try:
         frame = pd.read_csv(
             io.StringIO(body),

@@ -24,8 +24,6 @@ from .columns import Wanted, select_columns, wanted_columns
 from .compressed import decompress
 from .csv_reader import read_csv_table
 from .detect import COMPRESSED, detect_format, inner_format
-from .hdf5_reader import read_hdf5_table
-from .parquet_reader import read_parquet_table
 from .table import Table
 from .logged_units import apply_logged_units
 from .units import check_units, joint_to_si, joint_unit, si_unit
@@ -97,8 +95,12 @@ def _read_table(
             raise LogError(f"{inner_source}: the file is empty")
         return read_csv_table(None, inner_source, utf16=inner == "csv-utf16", header=log.header, data=data)
     if fmt == "parquet":
+        from .parquet_reader import read_parquet_table  # pyarrow.parquet: for Parquet files only
+
         return read_parquet_table(path, source)
     if fmt in ("mat73", "hdf5"):
+        from .hdf5_reader import read_hdf5_table  # h5py: for MAT v7.3 files only
+
         return read_hdf5_table(path, source, n_signals, mat_var, wanted.names, log.yout_columns)
     if fmt in ("mat4", "mat5"):
         from .mat_reader import read_mat_table  # scipy: imported for MAT files only

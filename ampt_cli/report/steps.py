@@ -70,10 +70,39 @@ BOX_COLUMNS = box_columns()
 _BOX_SCHEMA = pa.schema(list(BOX_COLUMNS.items()))
 
 
+def _arrow_without_pandas() -> None:
+    """Keep pyarrow from importing pandas (0.3-0.6 s of a cold ``ampt track``) to build our tables.
+
+    pyarrow tries ``import pandas`` the first time it builds an array, to
+    recognise pandas objects among its inputs; ours are lists of floats.  Its
+    shim records an import that failed and tries again only where pandas is
+    required (``to_pandas``), so one array built while ``pandas`` cannot be
+    imported is enough.  Nothing is done when pandas is loaded already.
+    """
+    if "pandas" in sys.modules:
+        return
+    sys.meta_path.insert(0, _NoPandas)  # import pandas -> ImportError, for this one array
+    try:
+        pa.array([0.0])
+    finally:
+        sys.meta_path.remove(_NoPandas)
+
+
+class _NoPandas:
+    """A meta-path finder that refuses pandas (see :func:`_arrow_without_pandas`)."""
+
+    @staticmethod
+    def find_spec(name, path=None, target=None):
+        if name == "pandas" or name.startswith("pandas."):
+            raise ImportError("pandas is not needed to build ampt's tables")
+        return None
+
+
 class _TableWriter:
     """One table written in chunks to a temporary name, renamed when complete."""
 
     def __init__(self, path: Path, fmt: str, schema: pa.Schema, chunk: int):
+        _arrow_without_pandas()
         self.path, self.fmt, self.schema, self.chunk = path, fmt, schema, chunk
         self._rows: list[dict] = []
         self._ctx = atomic_path(path)
