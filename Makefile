@@ -18,6 +18,7 @@ demo: $(INSTALLED)
 	AMPT="$(BIN)/ampt" bash $(DEMO_SCRIPT)
 
 test: $(INSTALLED)
+	$(BIN)/ampt warmup --all  # compiled once per machine; tests that assert a silent stderr need it warm
 	$(BIN)/pytest
 
 bench: $(INSTALLED)

@@ -622,6 +622,8 @@ def _compiled(nb, b, fast, eps, dyn=None) -> dict:
     e = [tuple((-float(a), float(a)) for a in row) for row in eps]
     n = len(x)
     q = [nb.joints(q[i], xi[i], fast) for i in range(n)]  # the joint terms, as the compiled step passes them
+    xr = x  # the pose itself, for in_workspace
+    x = [nb.pose_terms(x[i], xi[i], fast) for i in range(n)]  # the pose terms, as the compiled step passes them
     out = {
         "lce": _stack([nb.lce(x[i], q[i], xi[i], fast) for i in range(n)]),
         "jac_x": _stack([nb.jac_x_rows(x[i], q[i], xi[i], fast) for i in range(n)]),
@@ -633,7 +635,7 @@ def _compiled(nb, b, fast, eps, dyn=None) -> dict:
                            for i in range(n)]),
         "hc4": _stack([nb.hc4(x[i], q[i], xi[i], fast) for i in range(n)]),
         "near_type1": np.array([nb.near_type1(x[i], q[i], xi[i], fast) for i in range(n)]),
-        "in_workspace": np.array([nb.in_workspace(x[i], xi[i], fast) for i in range(n)]),
+        "in_workspace": np.array([nb.in_workspace(xr[i], xi[i], fast) for i in range(n)]),
     }
     return out
 
@@ -993,7 +995,8 @@ def test_property_lce(robot, nb, case):
     _assert_members(got, rp.lce(xp, qp, xip), "lce (hypothesis)")
     fast = rounds_to_nearest()
     xit = _rows(xi[None])[0]
-    comp = _stack([nb.lce(_rows(x[None])[0], nb.joints(_rows(q[None])[0], xit, fast), xit, fast)])[0]
+    comp = _stack([nb.lce(nb.pose_terms(_rows(x[None])[0], xit, fast), nb.joints(_rows(q[None])[0], xit, fast), xit,
+                          fast)])[0]
     _assert_members(comp, rp.lce(xp, qp, xip), "compiled lce (hypothesis)")
     if _same_trig_cached():
         assert np.array_equal(comp.lo, got.lo) and np.array_equal(comp.hi, got.hi)
@@ -1056,7 +1059,8 @@ def test_property_ddm_acc(robot, nb, case):
     e = tuple((-float(a), float(a)) for a in eps)
     fast = rounds_to_nearest()
     qt = nb.joints(rows["q"], rows["xi"], fast)
-    comp = _stack([nb.ddm_acc(rows["x"], qt, rows["qd"], rows["qdd"], rows["tau"], rows["xi"], rows["dyn"], e, fast)])[0]
+    xt = nb.pose_terms(rows["x"], rows["xi"], fast)
+    comp = _stack([nb.ddm_acc(xt, qt, rows["qd"], rows["qdd"], rows["tau"], rows["xi"], rows["dyn"], e, fast)])[0]
     _assert_members(comp, ref, "compiled ddm_acc (hypothesis)")
     if _same_trig_cached():
         assert np.array_equal(comp.lo, got.lo) and np.array_equal(comp.hi, got.hi)

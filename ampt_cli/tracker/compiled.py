@@ -575,12 +575,6 @@ def warm_up(robot, options, parallel: bool = False) -> None:
         kern["track_chunk_parallel"](*args, fast, PROBE)
 
 
-ROBOT_LABELS = {"fivebar": "five-bar", "rpr3": "3-RPR"}
-"""The robot's name in messages, by the suffix of its compiled functions."""
-COMPILE_ESTIMATE_S = {"fivebar": 30, "rpr3": 40}
-"""What a compile from an empty cache took on a 2-core machine (bench/README.md), for the message."""
-
-
 @dataclass
 class KernelLoad:
     """How a robot's kernels were made ready: ``compiled`` (a cache miss) or loaded, in ``seconds``."""
@@ -605,6 +599,7 @@ def load_kernels(robot, options, parallel: bool = False, notice=None) -> KernelL
     files (``jit_cache.cached``), before anything is loaded.
     """
     from ampt_cli.tracker.jit_cache import cache_folder, cached
+    from ampt_cli.tracker.warmup import COMPILE_ESTIMATE_S, ROBOT_LABELS
 
     t0 = time.perf_counter()
     hooks = robot.compiled_hooks
