@@ -42,6 +42,7 @@ REFINE = 1  # enclose_flow's default refine passes
 CHUNK = 1024
 
 _BUILT: dict[str, dict] = {}
+_INLINE = frozenset({"_contract_into", "initial_boxes"})
 
 
 def compiled_kernels(hooks: types.ModuleType) -> dict:
@@ -69,22 +70,23 @@ def compiled_kernels(hooks: types.ModuleType) -> dict:
         prange=prange,
         probe_nearest=probe_nearest,
     )
-    # The template's small functions are inlined (numba inline="always") and a run enters through one
-    # function, track_entry: numba links a callee's code into every caller it compiles, and optimises
-    # and generates the code of the whole again there, so each level of functions between the hooks
-    # and the entry compiled the hooks once more (hook_cells 5 times: itself, _contract_into,
-    # initial_boxes, _run, track_chunk_serial), and the two entries a run loaded held the same code
-    # twice.  _run and track_chunk_serial take more than 30 arguments, which CPython passes as *args
-    # and numba cannot inline: they stay functions (the parallel entry calls the same _run).
+    # A run enters through one function, track_entry, into which initial_boxes is inlined (numba
+    # inline="always"), as _contract_into is into its callers: numba links a callee's code into every
+    # caller it compiles, and optimises and generates the code of the whole again there, so each
+    # level of functions between the hooks and the entry compiled the hooks once more (hook_cells 5
+    # times: itself, _contract_into, initial_boxes, _run, track_chunk_serial), and the two entries a
+    # run loaded held the same code twice.  The driver's other small functions stay functions: inlined
+    # into both _run and initial_boxes they took longer to compile (18.4 s against 15.0 s for the
+    # five-bar's driver).  _run and track_chunk_serial take more than 30 arguments, which CPython passes
+    # as *args and numba cannot inline (the parallel entry calls the same _run).
     built = {}
     for name in (*K.TEMPLATE, "track_entry"):
         f0 = track_entry if name == "track_entry" else getattr(K, name)
         f = types.FunctionType(f0.__code__, g, name, f0.__defaults__, f0.__closure__)
         f.__qualname__ = f"{name}__{suffix}"
         f.__module__ = f0.__module__
-        entry = name in ("track_entry", "track_chunk_parallel", "track_chunk_serial", "_run")
         d = njit(cache=True, error_model="numpy", parallel=name == "track_chunk_parallel",
-                 inline="never" if entry else "always")(f)
+                 inline="always" if name in _INLINE else "never")(f)
         g[name] = built[name] = d
     _flush_stale(built, hooks)
     _BUILT[key] = built

@@ -16,8 +16,8 @@ ROBOT_KINDS = ("fivebar", "3rpr")
 """The config keys (``[robot] kind``) of the robots with compiled kernels."""
 ROBOT_LABELS = {"fivebar": "five-bar", "rpr3": "3-RPR"}
 """The robot's name in messages, by the suffix of its compiled functions."""
-COMPILE_ESTIMATE_S = {"fivebar": 45, "rpr3": 60}
-"""A compile from an empty cache on the 2-core development machine, idle (bench/README.md: 45 and 59 s),
+COMPILE_ESTIMATE_S = {"fivebar": 40, "rpr3": 55}
+"""A compile from an empty cache on the 2-core development machine, idle (bench/README.md: 40 and 53 s),
 for the message.  Kept here, not beside the kernels: a change to their sources
 flushes numba's cache."""
 
