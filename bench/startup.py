@@ -16,6 +16,8 @@ would (``.venv/bin/ampt track LOG --config ... --out TMP``):
    heaviest packages;
 4. the rest: interpreter start, configuration, reading the log, writing the
    reports and the table (wall − imports − kernels − tracking, medians).
+   numba is imported while the kernels are made ready, so its import is in
+   both lines and the rest comes out too small (even below 0).
 
 Target printed beside: wall <= 0.8 s.  The machine's load average is
 printed: on a shared 2-core machine wall times move by 2x.
@@ -104,7 +106,7 @@ def main() -> None:
         print(f"  {'wall, whole process':34s} {r['wall'][0]:7.2f} {r['wall'][1]:7.2f}   <= {TARGET_WALL_S} s "
               f"({'met' if ok else 'NOT met'} at the median)")
         print(f"  {'imports (python -X importtime)':34s} {'':7s} {r['imports']:7.2f}")
-        print(f"  {'kernels ready (timing.load_s)':34s} {r['load'][0]:7.2f} {r['load'][1]:7.2f}")
+        print(f"  {'kernels ready (timing.load_s)':34s} {r['load'][0]:7.2f} {r['load'][1]:7.2f}   (numba's import in both)")
         print(f"  {'tracking (timing.track_s)':34s} {r['track'][0]:7.3f} {r['track'][1]:7.3f}")
         print(f"  {'rest: interpreter, config, log, reports':34s} {'':7s} {r['rest']:7.2f}")
         print("  heaviest imports: " + ", ".join(f"{p} {s:.2f} s" for s, p in r["heavy"]))
