@@ -23,9 +23,11 @@ demo: $(INSTALLED)
 	AMPT="$(BIN)/ampt" bash $(DEMO_SCRIPT)
 
 test: $(INSTALLED)
+	$(BIN)/ampt warmup --all  # compiled once per machine; tests that assert a silent stderr need it warm
 	$(BIN)/pytest $(PYTEST_XDIST)
 
 test-fast: $(INSTALLED)
+	$(BIN)/ampt warmup --all
 	$(BIN)/pytest $(PYTEST_XDIST) -m "not slow"
 
 bench: $(INSTALLED)

@@ -113,6 +113,26 @@ def _nearly_in(b, a, wgt, rho):
     return True
 
 
+# element by element: a slice assignment (a[i, :, :] = b[j, :, :]) makes numba compile its shape-error
+# message, string formatting included, several seconds of a first compile
+def _copy1(dst, src):
+    for a in range(dst.shape[0]):
+        dst[a] = src[a]
+
+
+def _copy2(dst, src):
+    for a in range(dst.shape[0]):
+        for b in range(dst.shape[1]):
+            dst[a, b] = src[a, b]
+
+
+def _copy3(dst, src):
+    for a in range(dst.shape[0]):
+        for b in range(dst.shape[1]):
+            for c in range(dst.shape[2]):
+                dst[a, b, c] = src[a, b, c]
+
+
 def _merge_into(box, mode, uniq, near, cells, geo, a, b, n):
     for c in range(2 * n):
         box[a, 0, c] = min(box[a, 0, c], box[b, 0, c])
@@ -127,7 +147,7 @@ def _merge_into(box, mode, uniq, near, cells, geo, a, b, n):
 def _remove(box, mode, uniq, near, cells, geo, j, count):
     """Remove row j of the first ``count`` rows, keeping the order."""
     for i in range(j, count - 1):
-        box[i, :, :] = box[i + 1, :, :]
+        _copy2(box[i], box[i + 1])
         mode[i] = mode[i + 1]
         uniq[i] = uniq[i + 1]
         near[i] = near[i + 1]
@@ -220,7 +240,7 @@ def _fork(inp, bpcells, pc, n, pose_split, newton_iterations, fast, grp, gfl, xp
     for i in range(ncount):
         left = ncount - i - 1  # boxes still to copy after this one
         if ngeos[i] != 0 or nmode[i] != 0 or kc + left + ngeo > cap:
-            kbox[kc, :, :] = nbox[i, :, :]
+            _copy2(kbox[kc], nbox[i])
             kmode[kc] = nmode[i]
             kuniq[kc] = nuniq[i]
             knear[kc] = nnear[i]
@@ -228,7 +248,7 @@ def _fork(inp, bpcells, pc, n, pose_split, newton_iterations, fast, grp, gfl, xp
             kgeo[kc] = ngeos[i]
             kc += 1
             continue
-        x_lo[:, :] = nbox[i, :, :]
+        _copy2(x_lo, nbox[i])
         before = kc
         for g in range(1, ngeo + 1):
             kc = _contract_into(inp, bpcells[g], pc, x_lo, n, pose_split, newton_iterations, fast, grp, gfl,
@@ -236,7 +256,7 @@ def _fork(inp, bpcells, pc, n, pose_split, newton_iterations, fast, grp, gfl, xp
         if kc == before:
             rrec[r, kk, CAUSE_LCE, _mode_index(nmode[i])] += 1
     for i in range(kc):
-        nbox[i, :, :] = kbox[i, :, :]
+        _copy2(nbox[i], kbox[i])
         nmode[i] = kmode[i]
         nuniq[i] = kuniq[i]
         nnear[i] = knear[i]
@@ -320,7 +340,7 @@ def _run(
         # -- 1. predict every box
         nrow = scount[r]
         for i in range(nrow):
-            rbox[i, :, :] = sbox[r, i, :, :]
+            _copy2(rbox[i], sbox[r, i])
             rmode[i] = smode[r, i]
             rgeo[i] = sgeo[r, i]
             rdepth[i] = 0
@@ -342,7 +362,7 @@ def _run(
                         _bisect(rbox[i], half_a, half_b, wgt)
                         for h in range(2):
                             src = half_a if h == 0 else half_b
-                            tbox[t, :, :] = src[:, :]
+                            _copy2(tbox[t], src)
                             tmode[t] = rmode[i]
                             tgeo[t] = rgeo[i]
                             tdepth[t] = rdepth[i] + 1
@@ -353,21 +373,21 @@ def _run(
                                        tout[t], tflg[t])
                             t += 1
                     else:
-                        tbox[t, :, :] = rbox[i, :, :]
+                        _copy2(tbox[t], rbox[i])
                         tmode[t] = rmode[i]
                         tgeo[t] = rgeo[i]
                         tdepth[t] = rdepth[i]
-                        tout[t, :, :, :] = rout[i, :, :, :]
-                        tflg[t, :] = rflg[i, :]
+                        _copy3(tout[t], rout[i])
+                        _copy1(tflg[t], rflg[i])
                         t += 1
                 nrow = t
                 for i in range(nrow):
-                    rbox[i, :, :] = tbox[i, :, :]
+                    _copy2(rbox[i], tbox[i])
                     rmode[i] = tmode[i]
                     rgeo[i] = tgeo[i]
                     rdepth[i] = tdepth[i]
-                    rout[i, :, :, :] = tout[i, :, :, :]
-                    rflg[i, :] = tflg[i, :]
+                    _copy3(rout[i], tout[i])
+                    _copy1(rflg[i], tflg[i])
         # -- 2. contract the proved rows
         for a in range(3):
             for b in range(3):
@@ -452,7 +472,7 @@ def _run(
                 kc = 0
                 for i in range(ncount):
                     if not chosen[i]:
-                        kbox[kc, :, :] = nbox[i, :, :]
+                        _copy2(kbox[kc], nbox[i])
                         kmode[kc] = nmode[i]
                         kuniq[kc] = nuniq[i]
                         knear[kc] = nnear[i]
@@ -470,7 +490,7 @@ def _run(
                     if kc == before:
                         rrec[r, kk, CAUSE_LCE, _mode_index(nmode[i])] += 1
                 for i in range(kc):
-                    nbox[i, :, :] = kbox[i, :, :]
+                    _copy2(nbox[i], kbox[i])
                     nmode[i] = kmode[i]
                     nuniq[i] = kuniq[i]
                     nnear[i] = knear[i]
@@ -551,12 +571,12 @@ def _run(
         irec[r, kk, R_BOXES] = ncount
         if want_boxes:
             for i in range(ncount):
-                brec[r, kk, i, :, :] = nbox[i, :, :]
+                _copy2(brec[r, kk, i], nbox[i])
                 bmode[r, kk, i] = nmode[i]
             for i in range(ncount, brec.shape[2]):
                 bmode[r, kk, i] = 2  # no box
         for i in range(ncount):
-            sbox[r, i, :, :] = nbox[i, :, :]
+            _copy2(sbox[r, i], nbox[i])
             smode[r, i] = nmode[i]
             suniq[r, i] = nuniq[i]
             snear[r, i] = nnear[i]
@@ -696,7 +716,8 @@ def initial_boxes(q0, x0, v0, bpcells, pose_split, newton_iterations, one_box, c
 
 
 TEMPLATE = (
-    "_mode_index", "_group_mode", "_widest", "_bisect", "_scaled", "_nearly_in", "_merge_into", "_remove",
+    "_mode_index", "_group_mode", "_widest", "_bisect", "_scaled", "_nearly_in", "_copy1", "_copy2", "_copy3",
+    "_merge_into", "_remove",
     "_absorb", "_merge_to_cap", "_contract_into", "_fork", "_run", "track_chunk_serial", "track_chunk_parallel",
     "initial_boxes",
 )
