@@ -177,11 +177,13 @@ def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds:
             },
         }
     )
-    if d.get("verdict") == "diverged" and str(d.get("reason", "")).startswith("both assembly modes remain"):
+    joints = getattr(rec, "q", None)  # a stream's recording keeps no joint history: no limit there
+    if joints is not None and d.get("verdict") == "diverged" and str(d.get("reason", "")).startswith(
+            "both assembly modes remain"):
         from ampt_cli.tracker.limit import tracker_limit
 
         # undecidable or missed: a hint, never a verdict
-        d["limit"] = tracker_limit(robot, rec.q, float(rec.period), float(cfg.uncertainty.platform_force[1]))
+        d["limit"] = tracker_limit(robot, joints, float(rec.period), float(cfg.uncertainty.platform_force[1]))
     return d
 
 

@@ -13,7 +13,9 @@ import sys
 import numpy as np
 import pytest
 
-from tests.conftest import REPO_ROOT
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
 
 sys.path.insert(0, str(REPO_ROOT / "bench"))
 ceiling = pytest.importorskip("ceiling")

@@ -1,7 +1,8 @@
 """Geometry branches of set tracking (``[tracker.geometry_branches]``, tracker/union.py).
 
-- Off (no branch), the tracker is today's, float for float: every box in
-  branch 0 and the branch tables reduce to the one geometry box.
+- Off (no branch), the tracker is the one before branches, float for float:
+  golden/union_nobranch.json, written by golden/make_union_golden.py at
+  d27c544, on the shipped sample logs of both robots.
 - On, the compiled tracker gives the numpy reference's floats, for a fork
   at the start and at the locus, on both robots.
 - Sound: the truth lies in the union at every step with branches on, for
@@ -16,6 +17,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 from pathlib import Path
 
 import numpy as np
@@ -89,17 +91,26 @@ def test_the_success_width_applies_to_each_branch():
     assert verdict_width(x, np.array([1, 2])) == pytest.approx(0.003)  # two: the widest branch
 
 
-@pytest.mark.parametrize("robot", sorted(CONFIGS))
-def test_without_branches_the_tracker_is_unchanged(request, robot):
-    """No branch: every box stays in branch 0 and the runs are those of the default options, to the float."""
-    log = request.getfixturevalue(FIXTURES[robot]) / "crossing90.csv"
-    model, specs, options = _runs(robot, log, (1, 10))
-    cfg = config_for_log(CONFIGS[robot], log)
-    plain = dataclasses.replace(TrackOptions.from_settings(cfg.tracker, model.param_names), backend="fused")
-    assert plain.geometry_branches == {}  # the shipped configuration has none
-    a, b = track_batch(model, specs, plain), track_batch(model, specs, options)
-    for x, y in zip(a, b):
-        assert x.to_dict() == y.to_dict() and x.rows == y.rows
+_GOLDEN = json.loads((ROOT / "tests" / "golden" / "union_nobranch.json").read_text())
+
+
+@pytest.mark.parametrize("key", sorted(_GOLDEN["runs"]))
+def test_without_branches_the_tracker_is_the_one_before_them(key):
+    """No branch (every part 1): set tracking gives d27c544's floats (golden/union_nobranch.json), both robots."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tests" / "golden"))
+    from make_union_golden import ROBOTS, digest
+
+    from ampt_cli.pipeline import track_log
+
+    robot, rest = key.split("/")
+    stem, tau = rest.split("|")
+    config, folder, _ = ROBOTS[robot]
+    names = make_robot(config_for_log(config, folder / f"{stem}.csv").robot).param_names
+    off = {"tracker": {"geometry_branches": {name: 1 for name in names}}}
+    res = track_log(folder / f"{stem}.csv", config, tau_percent=float(tau), overrides=off)
+    assert digest(res) == _GOLDEN["runs"][key], f"{key}: differs from the set tracking of {_GOLDEN['commit']}"
 
 
 @pytest.mark.parametrize("robot, name, fork, rules", [
