@@ -3,10 +3,10 @@
 - Off (no branch), the tracker is the one before branches, float for float:
   golden/union_nobranch.json, written by golden/make_union_golden.py at
   d27c544, on the shipped sample logs of both robots.
-- On, the compiled tracker gives the numpy reference's floats, for a fork
-  at the start and at the locus, on both robots.
-- Sound: the truth lies in the union at every step with branches on, for
-  every simulated case; and when the geometry box is shifted so that the
+- On, the compiled tracker gives the numpy reference's floats, on both robots.
+- Sound: the truth lies in the union at every step with branches on (and the
+  simulator's 1 kHz truth in each step's whole-step enclosure), for every
+  simulated case; and when the geometry box is shifted so that the
   true geometry lies in only one of its cells, the truth is still inside
   (the branch of that cell carries it).
 - No false positive with branches on, on bounces at every ετ.
@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 from sim_cases import read_truth
+from test_tracker_soundness import _assert_truth_inside
 from ampt_cli.config import config_for_log
 from ampt_cli.interval import Interval
 from ampt_cli.io import read_recording
@@ -40,16 +41,15 @@ FIXTURES = {"fivebar": "recordings", "3rpr": "rpr3_recordings"}
 BRANCHES = {"fivebar": {"delta1": 2, "delta2": 2}, "3rpr": {"delta1": 2, "delta3": 2}}
 
 
-def _runs(robot, log, taus, branches=None, fork="start", backend="fused", overrides=None, rules=None):
-    over = dict(overrides or {})
-    cfg = config_for_log(CONFIGS[robot], log, over) if over else config_for_log(CONFIGS[robot], log)
+def _runs(robot, log, taus, branches=None, backend="fused", overrides=None, rules=None):
+    cfg = config_for_log(CONFIGS[robot], log, overrides)
     model = make_robot(cfg.robot)
     rec = read_recording(log, cfg.log, cfg.sampling, cfg.encoder)
     specs = [prepare_run(rec, cfg, model, name=f"{log.stem}@{t}", tau_percent=t) for t in taus]
     options = TrackOptions.from_settings(cfg.tracker, model.param_names)
     index = {n: i for i, n in enumerate(model.param_names)}
     gb = {} if branches is None else {index[k]: v for k, v in branches.items()}
-    options = dataclasses.replace(options, backend=backend, geometry_branches=gb, geometry_fork=fork)
+    options = dataclasses.replace(options, backend=backend, geometry_branches=gb)
     if rules is not None:
         options = dataclasses.replace(options, rules=rules)
     return model, specs, options
@@ -113,30 +113,21 @@ def test_without_branches_the_tracker_is_the_one_before_them(key):
     assert digest(res) == _GOLDEN["runs"][key], f"{key}: differs from the set tracking of {_GOLDEN['commit']}"
 
 
-@pytest.mark.parametrize("robot, name, fork, rules", [
-    ("fivebar", "crossing45", "start", None),  # the fast tier's sample of the numpy reference
-    pytest.param("fivebar", "crossing90", "locus", None, marks=pytest.mark.slow),
-    pytest.param("fivebar", "crossback", "start", UnionRules(max_boxes=5, split_width=0.003),  # merges across branches
+@pytest.mark.parametrize("robot, name, rules", [
+    ("fivebar", "crossing45", None),  # the fast tier's sample of the numpy reference
+    pytest.param("fivebar", "crossing90", None, marks=pytest.mark.slow),
+    pytest.param("fivebar", "crossback", UnionRules(max_boxes=5, split_width=0.003),  # merges across branches
                  marks=pytest.mark.slow),
-    pytest.param("3rpr", "crossing90", "start", None, marks=pytest.mark.slow),
+    pytest.param("3rpr", "crossing90", None, marks=pytest.mark.slow),
 ])
-def test_with_branches_the_compiled_tracker_equals_the_numpy_reference(request, robot, name, fork, rules):
+def test_with_branches_the_compiled_tracker_equals_the_numpy_reference(request, robot, name, rules):
     log = request.getfixturevalue(FIXTURES[robot]) / f"{name}.csv"
-    model, specs, options = _runs(robot, log, (2, 20), BRANCHES[robot], fork, rules=rules)
+    model, specs, options = _runs(robot, log, (2, 20), BRANCHES[robot], rules=rules)
     a = track_batch(model, specs, dataclasses.replace(options, backend="numpy"))
     b = track_batch(model, specs, options)
     for x, y in zip(a, b):
         assert x.to_dict() == y.to_dict(), x.name
         assert x.rows == y.rows, x.name
-
-
-def _truth_inside(out, names, truth):
-    by_time = {round(t, 9): i for i, t in enumerate(truth.time.to_numpy())}
-    assert out.rows
-    for row in out.rows:
-        tr = truth.iloc[by_time[round(row["time"], 9)]]
-        for c in (*names, *(f"v{n}" for n in names)):
-            assert row[f"{c}_lo"] <= tr[c] <= row[f"{c}_hi"], f"{out.name} step {row['step']}: true {c} outside"
 
 
 @pytest.mark.parametrize("robot, name", [(r, n) for r in sorted(CONFIGS) for n in
@@ -146,10 +137,10 @@ def test_with_branches_the_truth_stays_inside(request, robot, name):
     log = folder / f"{name}.csv"
     if not log.exists():
         pytest.skip(f"no {name} recording for {robot}")
-    truth, _, _ = read_truth(log)
+    truth, fine, _ = read_truth(log)
     model, specs, options = _runs(robot, log, (10 if robot == "fivebar" else 1.5,), BRANCHES[robot])
     (out,) = track_batch(model, specs, options)
-    _truth_inside(out, pose_names(model), truth)
+    _assert_truth_inside(out, pose_names(model), truth, fine)
     modes = dict(zip(np.round(truth.time.to_numpy(), 9), truth["mode"].to_numpy()))
     for row in out.rows:
         if row["mode"] != 0:
@@ -165,12 +156,12 @@ def test_the_branch_holding_the_true_geometry_carries_the_truth(recordings):
     state, and whatever they do the union must still hold it.
     """
     log = recordings / "crossing90.csv"
-    truth, _, doc = read_truth(log)
+    truth, fine, doc = read_truth(log)
     g = doc["true_geometry"]
     over = {"robot": {"geometry": {k: [g[k] - 0.007, g[k] + 0.001] for k in ("delta1", "delta2")}}}
     model, specs, options = _runs("fivebar", log, (10,), BRANCHES["fivebar"], overrides=over)
     (out,) = track_batch(model, specs, options)
-    _truth_inside(out, pose_names(model), truth)
+    _assert_truth_inside(out, pose_names(model), truth, fine)
     assert out.to_dict()["final_mode"] in (0, doc["final_mode"])
 
 

@@ -132,7 +132,6 @@ class TrackerSettings:
     # geometry branches of set tracking: parts per parameter; each part of the geometry box is a branch
     # that its boxes keep for the whole run (the geometry is constant over a run)
     geometry_branches: dict[str, int] = field(default_factory=dict)
-    geometry_fork: str = "start"  # start | locus: when a box is branched
 
 
 @dataclass(frozen=True)

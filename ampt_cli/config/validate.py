@@ -299,9 +299,6 @@ def _tracker(r: Reader, tables: Mapping, layout: RobotLayout) -> TrackerSettings
     gpath = (*p, "geometry_branches")
     gt = r.table(t, gpath, required=False) if "geometry_branches" in t else {}
     geometry_branches = {k: r.integer(v, (*gpath, k), minimum=1) for k, v in gt.items()}
-    fork_value, fork_path = opt("geometry_fork")
-    if fork_value not in ("start", "locus"):
-        r.fail(fork_path, f"{fork_value!r}", '"start" or "locus"')
     max_boxes = r.integer(*opt("max_boxes"), minimum=1)
     split_width = r.bounded(*opt("split_width"), 0, strict=True)
     split_horizon = r.bounded(*opt("split_horizon"), 0)
@@ -311,7 +308,6 @@ def _tracker(r: Reader, tables: Mapping, layout: RobotLayout) -> TrackerSettings
     return TrackerSettings(
         union_param_split=union_param_split,
         geometry_branches=geometry_branches,
-        geometry_fork=str(fork_value),
         absorb=float(absorb),
         max_boxes=max_boxes,
         split_width=float(split_width),

@@ -98,7 +98,7 @@ def track_entry(
     kmax, refine, delta, epsilon, pose_split, newton_iterations,
     one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
     sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
-    hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast,
+    hrec, irec, rrec, brec, bmode, want_boxes, fast,
 ):
     """The serial tracker's one compiled entry (a template, bound per robot by :func:`compiled_kernels`).
 
@@ -109,7 +109,7 @@ def track_entry(
     """
     if q0.shape[0] > 0:
         initial_boxes(q0, x0, v0, bpcells, pose_split, newton_iterations, one_box, cap, wgt, rho,  # noqa: F821
-                      sbox, smode, suniq, snear, scells, sgeo, scount, fork_undecided, fast)
+                      sbox, smode, suniq, snear, scells, sgeo, scount, fast)
     else:
         for r in range(dom.shape[0]):  # union_kernel.track_chunk_serial, one level of calls less
             _run(  # noqa: F821 - bound by compiled_kernels
@@ -117,7 +117,7 @@ def track_entry(
                 kmax, refine, delta, epsilon, pose_split, newton_iterations,
                 one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
                 sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
-                hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast,
+                hrec, irec, rrec, brec, bmode, want_boxes, fast,
             )
 
 
@@ -132,8 +132,7 @@ def _no_steps(nr: int, n: int, ndom: int) -> tuple:
             np.zeros((nr, 0, 3, 3), np.int64), np.zeros((nr, 0, 1, 2, 2 * n)), np.zeros((nr, 0, 1), np.int8))
 
 
-def _initial(kern, q0, x0, v0, bpar, dyn, bpcells, eps_w, options, pose, one_box, cap, wgt, pscale, state, fork,
-             fast):
+def _initial(kern, q0, x0, v0, bpar, dyn, bpcells, eps_w, options, pose, one_box, cap, wgt, pscale, state, fast):
     """The initial boxes of the runs of ``q0`` into ``state`` (sbox .. scount) through :func:`track_entry`."""
     o, rules = options, options.rules
     nr, n = x0.shape[0], x0.shape[2]
@@ -144,7 +143,7 @@ def _initial(kern, q0, x0, v0, bpar, dyn, bpcells, eps_w, options, pose, one_box
         int(o.kmax), REFINE, float(o.delta), float(o.epsilon), pose, int(o.newton_iterations),
         one_box, cap, wgt, pscale, float(rules.split_width), int(rules.split_passes),
         int(rules.retry_depth), float(rules.absorb), float(o.diverged_width),
-        *state, z.copy(), z.copy(), z.copy(), hrec, irec, rrec, brec, bmode, False, fork, fast,
+        *state, z.copy(), z.copy(), z.copy(), hrec, irec, rrec, brec, bmode, False, fast,
     )
 
 
@@ -218,7 +217,6 @@ class CompiledRuns:
         self.stop_step = np.zeros(nr, np.int64)
         self.dyn = robot.dyn_array()
         self.bpar, self.bpcells = branch_tables(self.hooks, robot, options)
-        self.fork = options.geometry_fork == "locus"
         self.pose = np.array(options.pose_split, dtype=np.int64)
         if self.pose.shape != (n,) or np.any(self.pose < 1):
             raise ValueError(f"pose_split needs {n} positive counts")
@@ -237,7 +235,7 @@ class CompiledRuns:
         state = (self.sbox, self.smode, self.suniq, self.snear, self.scells, self.sgeo, self.scount)
         if nr:
             _initial(self.kern, q0, x0, v0, self.bpar, self.dyn, self.bpcells, self.eps_w, options, self.pose,
-                     self.one_box, cap, self.wgt, self.pscale, state, self.fork, rounds_to_nearest())
+                     self.one_box, cap, self.wgt, self.pscale, state, rounds_to_nearest())
         self._none = _no_runs(robot.n_joint, n)
         for r in range(nr):
             start_boxes(outcomes[r], self.smode[r, : self.scount[r]], status, r)
@@ -282,7 +280,7 @@ class CompiledRuns:
             self.one_box, self.cap, self.wgt, self.pscale, float(rules.split_width), int(rules.split_passes),
             int(rules.retry_depth), float(rules.absorb), float(o.diverged_width),
             self.sbox, self.smode, self.suniq, self.snear, self.scells, self.sgeo, self.scount, self.status,
-            self.stop_code, self.stop_step, hrec, irec, rrec, brec, bmode, self.want, self.fork,
+            self.stop_code, self.stop_step, hrec, irec, rrec, brec, bmode, self.want,
         )
         fast = rounds_to_nearest()  # the precondition of the cheap rounding, checked right before the call
         if self.parallel:
@@ -588,7 +586,6 @@ def warm_up(robot, options, parallel: bool = False) -> None:
     nx = 2 * n
     cap = max(1, options.rules.max_boxes) if options.rules.union else 1
     bpar, bpcells = branch_tables(hooks, robot, options)
-    fork = options.geometry_fork == "locus"
     pose = np.array(options.pose_split, dtype=np.int64)
     m = robot.n_joint
     ndom = 1 + 6 * m
@@ -602,7 +599,7 @@ def warm_up(robot, options, parallel: bool = False) -> None:
 
     wgt = weights(n, float(options.rules.split_horizon))
     _initial(kern, q0, x0, x0.copy(), bpar, robot.dyn_array(), bpcells, np.zeros((1, n)), options, pose,
-             not options.rules.union, cap, wgt, np.ones(n), state, fork, fast)
+             not options.rules.union, cap, wgt, np.ones(n), state, fast)
     args = (
         np.zeros((1, 1, 2, ndom)), np.zeros(1, np.int64), 0, bpar, robot.dyn_array(), bpcells, np.zeros((1, n)),
         int(options.kmax), REFINE, float(options.delta), float(options.epsilon), pose, int(options.newton_iterations),
@@ -610,7 +607,7 @@ def warm_up(robot, options, parallel: bool = False) -> None:
         int(options.rules.split_passes), int(options.rules.retry_depth), float(options.rules.absorb),
         float(options.diverged_width), *state, np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64),
         np.empty((1, 1, K.NHULL, 2, n)), np.zeros((1, 1, K.NREC), np.int64), np.zeros((1, 1, 3, 3), np.int64),
-        np.empty((1, 1, 1, 2, nx)), np.zeros((1, 1, 1), np.int8), False, fork,
+        np.empty((1, 1, 1, 2, nx)), np.zeros((1, 1, 1), np.int8), False,
     )
     kern["track_entry"](*_no_runs(m, n), *args, fast)
     if parallel:

@@ -73,7 +73,6 @@ class TrackOptions:
     # geometry branches (set tracking): parameter index -> parts of the geometry box, each part one
     # branch whose boxes keep it for the whole run; empty: none (union.py, "Geometry branches")
     geometry_branches: dict[int, int] = field(default_factory=dict)
-    geometry_fork: str = "start"  # "start": every box branched at sample 0; "locus": when it first holds det A = 0
 
     @classmethod
     def from_settings(cls, s, param_names) -> "TrackOptions":
@@ -98,7 +97,6 @@ class TrackOptions:
             param_split={index[k]: v for k, v in (s.union_param_split if rules.union else s.param_split).items()},
             newton_iterations=s.newton_iterations,
             geometry_branches={index[k]: v for k, v in s.geometry_branches.items()} if rules.union else {},
-            geometry_fork=s.geometry_fork,
         )
 
 
@@ -371,7 +369,7 @@ def initial_boxes(robot: RobotModel, runs: list[RunSpec], options: TrackOptions,
 
     branches = geometry_branches(robot.params, options.geometry_branches)
     owners = np.arange(len(runs))
-    if options.rules.union and len(branches) > 1 and options.geometry_fork == "start":
+    if options.rules.union and len(branches) > 1:
         # every box in its geometry branch from the start: per run, branch 1's groups, then branch 2's, ...
         per = []
         for g in range(1, len(branches)):

@@ -44,10 +44,8 @@ every stand-off the geometry box allows, and the "no crossing" alternative
 survives on poses that belong to no single ξ.  With branches, the geometry
 box is cut into cells, each box carries one cell (its *branch*, ``geo``:
 0 = the whole box, 1..G the cells) and is predicted and contracted with that
-cell only, for the rest of the run.  A box is branched at sample 0
-(``geometry_fork = "start"``) or when it first holds det A = 0 (``"locus"``:
-each undecided box of branch 0 becomes G copies, each contracted in its
-cell).  Boxes of two branches are merged only to respect the cap, pairs of one
+cell only, for the whole run: the initial box is contracted in each cell at
+sample 0.  Boxes of two branches are merged only to respect the cap, pairs of one
 branch first, and their hull falls back to branch 0.  Sound: the cells cover
 the geometry box, so the branch holding the true ξ holds the true state, and
 a box never moves from one cell to another (only to the whole box).

@@ -225,57 +225,16 @@ def _contract_into(inp, pcells, pc, src, n, pose_split, newton_iterations, fast,
     return dcount
 
 
-def _fork(inp, bpcells, pc, n, pose_split, newton_iterations, fast, grp, gfl, xp, vp, cap, ngeo,
-          nbox, nmode, nuniq, nnear, ncells, ngeos, ncount, kbox, kmode, kuniq, knear, kcells, kgeo, rrec, r, kk):
-    """Fork every undecided box of the whole geometry box (branch 0) into the ``ngeo`` geometry branches.
-
-    Each copy is contracted again with its branch's parameter cells and
-    keeps that branch from then on (``union.fork_geometry``).  The branches
-    cover the geometry box, so the copies cover every state of the box.  A
-    box is forked only while the run has room for ``ngeo - 1`` more boxes
-    (the cap is restored by the merge that follows).  Returns the new count.
-    """
-    x_lo = np.empty((2, 2 * n))
-    kc = 0
-    for i in range(ncount):
-        left = ncount - i - 1  # boxes still to copy after this one
-        if ngeos[i] != 0 or nmode[i] != 0 or kc + left + ngeo > cap:
-            _copy2(kbox[kc], nbox[i])
-            kmode[kc] = nmode[i]
-            kuniq[kc] = nuniq[i]
-            knear[kc] = nnear[i]
-            kcells[kc] = ncells[i]
-            kgeo[kc] = ngeos[i]
-            kc += 1
-            continue
-        _copy2(x_lo, nbox[i])
-        before = kc
-        for g in range(1, ngeo + 1):
-            kc = _contract_into(inp, bpcells[g], pc, x_lo, n, pose_split, newton_iterations, fast, grp, gfl,
-                                xp, vp, kbox, kmode, kuniq, knear, kcells, kgeo, kc, g)
-        if kc == before:
-            rrec[r, kk, CAUSE_LCE, _mode_index(nmode[i])] += 1
-    for i in range(kc):
-        _copy2(nbox[i], kbox[i])
-        nmode[i] = kmode[i]
-        nuniq[i] = kuniq[i]
-        nnear[i] = knear[i]
-        ncells[i] = kcells[i]
-        ngeos[i] = kgeo[i]
-    return kc
-
-
 def _run(
     r, dom, n_steps, k0, bpar, dyn, bpcells, eps_w,
     kmax, refine, delta, epsilon, pose_split, newton_iterations,
     one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
     sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
-    hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast,
+    hrec, irec, rrec, brec, bmode, want_boxes, fast,
 ):
     """One run's steps.  ``bpar (G + 1, 2, P)``: the geometry box of each branch, row 0 the whole box,
     rows 1..G its cells; ``bpcells (G + 1, 2, Cp, P)``: each branch's parameter cells; ``sgeo``: the
-    branch of each box.  ``fork_undecided``: an undecided box of the whole box is forked into the G
-    branches (G = 0: no branches, the tracker of before, float for float)."""
+    branch of each box (G = 0: no branches, the tracker of before, float for float)."""
     n = robot_NPOSE
     nx = 2 * n
     K = dom.shape[1]
@@ -286,7 +245,6 @@ def _run(
     st = np.empty((1, robot_NST))
     fl = np.zeros((1, 4), np.int64)
     cp = bpcells.shape[2]
-    ngeo = bpar.shape[0] - 1
     pc = np.empty((1, cp, 2, robot_NPC))
     ew = np.empty(eps_w.shape[1])  # the run's platform-side bounds, one per pose coordinate
     for j in range(eps_w.shape[1]):
@@ -311,7 +269,7 @@ def _run(
     tdepth = np.zeros(maxw, np.int64)
     tout = np.empty((maxw, 4, 2, n))
     tflg = np.zeros((maxw, 4), np.int64)
-    nmax = 3 * maxw + 6 * cap + 3 + 3 * ngeo
+    nmax = 3 * maxw + 6 * cap + 3
     nbox = np.empty((nmax, 2, nx))
     nmode = np.zeros(nmax, np.int8)
     nuniq = np.zeros(nmax, np.bool_)
@@ -436,11 +394,7 @@ def _run(
                     ncells[before] += ncells[g]
                 nmode[before] = 0
                 ncount = before + 1
-        # -- 3. geometry forks, split passes, absorb, merge to the cap
-        if not one_box and ngeo > 0 and fork_undecided:
-            ncount = _fork(inp, bpcells, pc, n, pose_split, newton_iterations, fast, grp, gfl, xp, vp, cap, ngeo,
-                           nbox, nmode, nuniq, nnear, ncells, ngeos, ncount,
-                           kbox, kmode, kuniq, knear, kcells, kgeo, rrec, r, kk)
+        # -- 3. split passes, absorb, merge to the cap
         if not one_box:
             for _ in range(split_passes):
                 room = cap - ncount
@@ -605,7 +559,7 @@ def track_chunk_serial(
     kmax, refine, delta, epsilon, pose_split, newton_iterations,
     one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
     sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
-    hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast,
+    hrec, irec, rrec, brec, bmode, want_boxes, fast,
 ):
     for r in range(dom.shape[0]):
         _run(
@@ -613,7 +567,7 @@ def track_chunk_serial(
             kmax, refine, delta, epsilon, pose_split, newton_iterations,
             one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
             sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
-            hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast,
+            hrec, irec, rrec, brec, bmode, want_boxes, fast,
         )
 
 
@@ -622,7 +576,7 @@ def track_chunk_parallel(
     kmax, refine, delta, epsilon, pose_split, newton_iterations,
     one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
     sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
-    hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, fast, probe,
+    hrec, irec, rrec, brec, bmode, want_boxes, fast, probe,
 ):
     for r in prange(dom.shape[0]):  # noqa: F821 - bound to numba.prange when compiled
         # a worker thread keeps the floating-point environment of its creation: probe it there
@@ -632,21 +586,20 @@ def track_chunk_parallel(
             kmax, refine, delta, epsilon, pose_split, newton_iterations,
             one_box, cap, wgt, pscale, split_width, split_passes, retry_depth, rho, diverged_width,
             sbox, smode, suniq, snear, scells, sgeo, scount, status, stop_code, stop_step,
-            hrec, irec, rrec, brec, bmode, want_boxes, fork_undecided, f,
+            hrec, irec, rrec, brec, bmode, want_boxes, f,
         )
 
 
 def initial_boxes(q0, x0, v0, bpcells, pose_split, newton_iterations, one_box, cap, wgt, rho, sbox, smode,
-                  suniq, snear, scells, sgeo, scount, fork_undecided, fast):
+                  suniq, snear, scells, sgeo, scount, fast):
     """The boxes of sample 0: each run's initial box contracted with its first joint sample (no joint rate).
 
     ``q0 (R, 2, m)``; ``x0, v0 (R, 2, n)``.  As the one-box tracker does, the
     velocity of every box is the initial velocity box.  With ``one_box`` the
     groups are joined into their hull.  With geometry branches
-    (``bpcells (G + 1, 2, Cp, P)``, G > 0) and not ``fork_undecided``, the
-    initial box is contracted in each of the G branches and every box keeps
-    its branch for the whole run; otherwise every box starts in branch 0,
-    the whole geometry box.
+    (``bpcells (G + 1, 2, Cp, P)``, G > 0), the initial box is contracted in
+    each of the G branches and every box keeps its branch for the whole run;
+    otherwise every box is in branch 0, the whole geometry box.
     """
     n = robot_NPOSE
     nx = 2 * n
@@ -654,7 +607,7 @@ def initial_boxes(q0, x0, v0, bpcells, pose_split, newton_iterations, one_box, c
     inp = np.zeros((2, 1, robot_NIN))
     cp = bpcells.shape[2]
     ngeo = bpcells.shape[0] - 1
-    at_start = ngeo > 0 and not fork_undecided and not one_box
+    at_start = ngeo > 0 and not one_box
     g0 = 1 if at_start else 0
     g1 = ngeo if at_start else 0
     pc = np.empty((1, cp, 2, robot_NPC))
@@ -718,7 +671,7 @@ def initial_boxes(q0, x0, v0, bpcells, pose_split, newton_iterations, one_box, c
 TEMPLATE = (
     "_mode_index", "_group_mode", "_widest", "_bisect", "_scaled", "_nearly_in", "_copy1", "_copy2", "_copy3",
     "_merge_into", "_remove",
-    "_absorb", "_merge_to_cap", "_contract_into", "_fork", "_run", "track_chunk_serial", "track_chunk_parallel",
+    "_absorb", "_merge_to_cap", "_contract_into", "_run", "track_chunk_serial", "track_chunk_parallel",
     "initial_boxes",
 )
 """The functions compiled per robot, in dependency order."""

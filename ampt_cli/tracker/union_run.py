@@ -135,7 +135,6 @@ def track_union(
 
     rules = options.rules
     branches = geometry_branches(robot.params, options.geometry_branches)
-    fork = len(branches) > 1 and options.geometry_fork == "locus"
     n = robot.n_pose
     scale = pose_scale(robot)
     nr = len(runs)
@@ -202,9 +201,7 @@ def track_union(
                 ref.add(owner[i], _WS, mode0[i])
             elif proved[i] and not alive_rows[i]:
                 ref.add(owner[i], _LCE, mode0[i])
-        # -- geometry forks, split passes
-        if fork:
-            new = _fork_pass(robot, branches, steps, k, new, rules, options, ref)
+        # -- split passes
         for _ in range(rules.split_passes):
             new = _split_pass(robot, branches, steps, k, new, rules, options, ref, scale)
         # -- merge over the cap, keeping each run's boxes in order
@@ -248,43 +245,6 @@ def _contract(robot, branches, steps, k, owner, x, v, geo, options):
         robot, _rows(x, idx), _rows(v, idx), steps.gather(k, "q_end", owner[idx]),
         steps.gather(k, "qd_end", owner[idx]), params, options.pose_split, options.param_split,
         options.newton_iterations))
-
-
-def _fork_pass(robot, branches, steps, k, boxes: Boxes, rules, options, ref) -> Boxes:
-    """Each undecided box of branch 0 becomes its copies in the G branches, contracted again (``union_kernel._fork``).
-
-    Per run, in row order, while the run has room for G - 1 more boxes (its
-    boxes so far plus the ones still to come plus G at most ``max_boxes``).
-    """
-    ng = len(branches) - 1
-    want = (boxes.geo == 0) & (boxes.mode == 0)
-    if not want.any():
-        return boxes
-    parts = []
-    count: dict[int, int] = {}
-    left = {int(r): int(np.count_nonzero(boxes.owner == r)) for r in np.unique(boxes.owner)}
-    for i in range(len(boxes)):
-        r = int(boxes.owner[i])
-        left[r] -= 1
-        have = count.get(r, 0)
-        if not want[i] or have + left[r] + ng > rules.max_boxes:
-            parts.append(boxes.take([i]))
-            count[r] = have + 1
-            continue
-        made = 0
-        for g in range(1, ng + 1):
-            grp = contract_groups(
-                robot, _rows(boxes.x, [i]), _rows(boxes.v, [i]), steps.gather(k, "q_end", boxes.owner[[i]]),
-                steps.gather(k, "qd_end", boxes.owner[[i]]), branches[g], options.pose_split, options.param_split,
-                options.newton_iterations)
-            kids, _ = _boxes_from_groups(grp, boxes.owner[[i]], geo=np.array([g]))
-            if len(kids):
-                parts.append(kids)
-                made += len(kids)
-        if made == 0:
-            ref.add(r, _LCE, boxes.mode[i])
-        count[r] = have + made
-    return Boxes.concat(parts, boxes.x.shape[-1])
 
 
 def _predict_in(robot, params, steps, k, owner, x, v, eps_w, options) -> dict:
