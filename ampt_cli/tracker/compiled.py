@@ -304,7 +304,8 @@ class CompiledRuns:
             self._stale.add(r)
         _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, self.want, self.status, self.stop_code,
                   self.outcomes, self.options, self.need_rows, self.on_steps, self.one_box, self.names,
-                  {int(m) for m in self.smode[r, :c]}, self.pscale, self._verdict_width(r))
+                  {int(m) for m in self.smode[r, :c]}, self.pscale,
+                  self._verdict_width(r) if self.status[r] != 0 else None)  # read at the last step only
         if self.status[r] != 0:
             self.update_branches()
 
