@@ -257,7 +257,7 @@ def track_log(
     if fmt not in ("parquet", "csv"):
         raise InputError(f"--format: {fmt!r} is not a table format (expected parquet or csv)")
     with contextlib.ExitStack() as stack:
-        sink = None
+        sink = restart = None
         if out_dir is not None:
             out_dir = Path(out_dir)
             folder = claim(out_dir, "track")  # the previous run's files go when this one is written
@@ -268,6 +268,7 @@ def track_log(
             writer = stack.enter_context(StepWriter(steps_path, fmt, boxes_path=boxes_path,
                                                     pose_names=pose_names(robot)))
             sink = lambda _i, rows: writer.add(rows)  # noqa: E731
+            restart = lambda _i: writer.restart()  # noqa: E731  (a run tracked again: tracker/refine.py)
         kernels = None
         if method == "dynamics":
             from ampt_cli.tracker.run import _compiled_hooks
@@ -278,7 +279,7 @@ def track_log(
                 kernels = load_kernels(robot, options, notice=on_compile)
         t0 = time.perf_counter()
         (outcome,) = track_batch(robot, [spec], options, on_steps=sink, progress=progress,
-                                 keep_boxes=out_dir is not None)
+                                 keep_boxes=out_dir is not None, on_restart=restart)
         seconds = time.perf_counter() - t0
         if outcome.verdict == "empty" and outcome.stop_step == 0:
             raise InputError(initial_box_message(str(log_path), spec, rec))

@@ -139,6 +139,8 @@ def _print_summary(s: dict, files: dict) -> None:
     moment = f", moment {s['platform_moment']:g} N·m" if "platform_moment" in s else ""
     t.add_row("platform force", f"{s['platform_force']:g} N{moment}")
     t.add_row("boxes", _boxes_line(s))
+    if s.get("refinement"):
+        t.add_row("refined", _refined_line(s["refinement"]))
     hint = next_steps(s, s.get("log") or "LOG")
     if hint is not None:
         t.add_row("try next", Text(hint))
@@ -169,6 +171,13 @@ def _boxes_line(s: dict) -> str:
         by_cause[r["cause"]] = by_cause.get(r["cause"], 0) + r["boxes"]
     refuted = ", ".join(f"{n} by {c}" for c, n in sorted(by_cause.items())) or "none"
     return f"at most {s.get('boxes_max', 1)} at once; refuted: {refuted}"
+
+
+def _refined_line(r: dict) -> str:
+    """Which refinement pass decided the run (``tracker/refine.py``)."""
+    cells = " × ".join(f"{k} {n}" for k, n in r["geometry_branches"].items())
+    return (f"pass {r['pass']}: both modes remained with the configured geometry branches; "
+            f"decided with {cells} and at most {r['max_boxes']} boxes")
 
 
 def register(app: typer.Typer) -> None:

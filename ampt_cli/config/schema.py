@@ -132,6 +132,9 @@ class TrackerSettings:
     # geometry branches of set tracking: parts per parameter; each part of the geometry box is a branch
     # that its boxes keep for the whole run (the geometry is constant over a run)
     geometry_branches: dict[str, int] = field(default_factory=dict)
+    # runs that end with both modes consistent are tracked again from the first sample with every
+    # geometry-branch count doubled (and max_boxes scaled alike), at most this many times (tracker/refine.py)
+    refine_passes: int = 0
 
 
 @dataclass(frozen=True)

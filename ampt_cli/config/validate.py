@@ -305,7 +305,9 @@ def _tracker(r: Reader, tables: Mapping, layout: RobotLayout) -> TrackerSettings
     split_passes = r.integer(*opt("split_passes"), minimum=0)
     retry_depth = r.integer(*opt("retry_depth"), minimum=0)
     absorb = r.bounded(*opt("absorb"), 0)
+    refine_passes = r.integer(*opt("refine_passes"), minimum=0)
     return TrackerSettings(
+        refine_passes=refine_passes,
         union_param_split=union_param_split,
         geometry_branches=geometry_branches,
         absorb=float(absorb),

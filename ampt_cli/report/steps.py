@@ -98,6 +98,10 @@ class _NoPandas:
         return None
 
 
+class _Restart(Exception):
+    """Closes a table as an interrupted one would be closed: its temporary file goes (``StepWriter.restart``)."""
+
+
 class _TableWriter:
     """One table written in chunks to a temporary name, renamed when complete."""
 
@@ -170,6 +174,14 @@ class StepWriter:
                 {"step": row["step"], "time": row["time"], "box": i, **dict(zip(("mode", *self._box_values), b))}
                 for row in rows for i, b in enumerate(row.get("_boxes", ()))
             ])
+
+    def restart(self) -> None:
+        """Drop every row added so far (a run tracked again, ``tracker/refine.py``): the tables start anew."""
+        dropped = _Restart("rows dropped for a run tracked again")
+        for table in (self._steps, self._boxes):
+            if table is not None:
+                table.close(_Restart, dropped, None)  # an exit with an error: the temporary file is removed
+        self.__enter__()
 
     def __exit__(self, exc_type, exc, tb) -> bool:
         try:

@@ -130,13 +130,13 @@ def tracker_limit(robot, q: np.ndarray, period: float, platform_force: float) ->
     if not reach:
         kind = "missed"
         text = (f"no geometry of the box brings these joints to the Type 2 locus (closest {1000 * spread.min():.1f} mm): "
-                "the other mode is kinematically impossible; the tracker missed it (try [tracker.geometry_branches])")
+                "the other mode is kinematically impossible; the tracker missed it (try finer [tracker.geometry_branches] or more tracker.refine_passes)")
     elif need > platform_force:
         kind = "missed"
         text = (f"the platform passes the {separable:.1f} mm band around the Type 2 locus that the geometry "
                 f"intervals cannot separate in {1000 * band:.0f} ms (sample {k}): the other mode would have to turn "
                 f"within it, with about {need:.1f} N of unmodelled force (bound {platform_force:g} N); the data "
-                "likely decide: try a lower ετ (ampt calibrate), [tracker.geometry_branches] or finer splits")
+                "likely decide: try a lower ετ (ampt calibrate), more tracker.refine_passes or finer splits")
     else:
         kind = "undecidable"
         text = (f"the platform stays {1000 * band:.0f} ms within {separable:.1f} mm of the Type 2 locus (the band "

@@ -73,6 +73,9 @@ class TrackOptions:
     # geometry branches (set tracking): parameter index -> parts of the geometry box, each part one
     # branch whose boxes keep it for the whole run; empty: none (union.py, "Geometry branches")
     geometry_branches: dict[int, int] = field(default_factory=dict)
+    # re-runs, each with the geometry branches cut twice as fine, of the runs that end with both modes
+    # consistent (tracker/refine.py; 0: none)
+    refine_passes: int = 0
 
     @classmethod
     def from_settings(cls, s, param_names) -> "TrackOptions":
@@ -97,6 +100,7 @@ class TrackOptions:
             param_split={index[k]: v for k, v in (s.union_param_split if rules.union else s.param_split).items()},
             newton_iterations=s.newton_iterations,
             geometry_branches={index[k]: v for k, v in s.geometry_branches.items()} if rules.union else {},
+            refine_passes=s.refine_passes,
         )
 
 
@@ -182,6 +186,7 @@ def track_batch(
     progress: Callable[[int, int], None] | None = None,
     keep_rows: bool = True,
     keep_boxes: bool = False,
+    on_restart: Callable[[int], None] | None = None,
 ) -> list[RunOutcome]:
     """Track every run; returns one :class:`RunOutcome` per run, in order.
 
@@ -196,7 +201,22 @@ def track_batch(
     robot offers none; the numpy loops (``tracker/union_run.py`` for set
     tracking, the one-box loop below) are the reference.  The baselines
     (``vmax``, ``amax``) always run the one-box numpy loop.
+
+    With ``options.refine_passes`` the runs that end with both modes
+    consistent are tracked again with finer geometry branches
+    (``tracker/refine.py``); ``on_restart(run_index)`` is told before such a
+    run's rows are made again, so that a sink can drop the ones it has.
     """
+    outcomes = _track_once(robot, runs, options, on_steps, progress, keep_rows, keep_boxes)
+    if options.refine_passes and options.geometry_branches and options.method == "dynamics":
+        from ampt_cli.tracker.refine import refine
+
+        refine(robot, runs, options, outcomes, _track_once, on_steps, progress, keep_rows, keep_boxes, on_restart)
+    return outcomes
+
+
+def _track_once(robot, runs, options, on_steps, progress, keep_rows, keep_boxes) -> list[RunOutcome]:
+    """One pass of :func:`track_batch` over every run, with ``options`` as they are."""
     need_rows = on_steps is not None or keep_rows
     if options.method == "dynamics" and _compiled_hooks(robot, options) is not None:
         from ampt_cli.tracker.compiled import track_compiled
