@@ -147,3 +147,20 @@ def test_without_geometry_branches_nothing_is_tracked_again(shallow):
 def test_a_negative_count_of_passes_is_refused_naming_the_key():
     with pytest.raises(Exception, match="refine_passes"):
         load_config(CONFIG, overrides={"tracker": {"refine_passes": -1}})
+
+
+def test_a_sweep_says_which_runs_a_pass_decided(shallow, tmp_path):
+    from typer.testing import CliRunner
+
+    from ampt_cli.cli import app
+
+    out = tmp_path / "sweep"
+    res = CliRunner().invoke(app, ["sweep", str(shallow), "--config", str(CONFIG), "--tau", "1,30",
+                                   "--out", str(out), "--workers", "1"])
+    assert res.exit_code in (0, 3), res.output
+    rows = pd.read_parquet(out / "results.parquet").set_index("tau_percent")
+    model, specs, options = _runs(shallow, (1, 30), passes=1)  # configs/dextar.toml: one pass
+    for tau, direct in zip((1.0, 30.0), track_batch(model, specs, options, keep_rows=False)):
+        assert rows.loc[tau, "refine_pass"] == direct.refine_pass
+        assert rows.loc[tau, "verdict"] == direct.verdict
+    assert (rows["refine_pass"] > 0).any(), "the shallow crossing at 1 % is decided by the first pass"

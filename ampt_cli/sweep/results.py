@@ -51,6 +51,7 @@ SCHEMA = pa.schema(
         ("final_pose_width", pa.float64()),
         ("boxes_max", pa.int32()),
         ("refuted", pa.int32()),
+        ("refine_pass", pa.int8()),
         ("seconds", pa.float64()),
         ("chunk", pa.string()),
         ("config_hash", pa.string()),
@@ -64,7 +65,8 @@ when none); ``final_mode`` is 0 unless the verdict is success; ``seconds``
 is the wall time of the run's chunk divided by its number of runs (runs of a
 batch share every step, so a run has no time of its own); ``boxes_max`` is
 the largest union of boxes the run held and ``refuted`` the number of boxes
-it dropped (set tracking)."""
+it dropped (set tracking); ``refine_pass`` the refinement pass that decided
+the run (``[tracker] refine_passes``; 0: the configuration as written)."""
 
 COLUMNS = tuple(SCHEMA.names)
 
@@ -100,6 +102,7 @@ def outcome_row(summary: dict, entry, chunk: str = "", seconds: float | None = N
         "final_pose_width": _float(summary["final_pose_width"]),
         "boxes_max": int(summary.get("boxes_max", 1)),
         "refuted": int(sum(r["boxes"] for r in summary.get("refutations", ()))),
+        "refine_pass": int((summary.get("refinement") or {}).get("pass", 0)),
         "seconds": _float(seconds),
         "chunk": chunk,
         "config_hash": entry.config_hash,
