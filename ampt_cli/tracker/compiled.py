@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ampt_cli.tracker.jit_cache import without_scipy
 from ampt_cli.interval import Interval
 from ampt_cli.tracker import union_kernel as K
 from ampt_cli.tracker.union import CAUSES, Boxes
@@ -573,6 +574,7 @@ def branch_tables(hooks, robot, options) -> tuple[np.ndarray, np.ndarray]:
     return bpar, bpcells
 
 
+@without_scipy  # numba's BLAS probe imports scipy.linalg: 0.15-0.3 s of a cold start (jit_cache.py)
 def warm_up(robot, options, parallel: bool = False) -> None:
     """Load (or compile) the robot's kernels with the argument types :func:`track_compiled` uses.
 

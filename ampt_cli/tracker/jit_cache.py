@@ -12,10 +12,13 @@ and recompiled.
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import sys
+from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["flush_stale", "cached", "cache_folder"]
+__all__ = ["flush_stale", "cached", "cache_folder", "without_scipy"]
 
 
 def flush_stale(dispatchers: dict, sources, tag: str) -> None:
@@ -66,3 +69,39 @@ def cache_folder(dispatcher) -> str:
         return str(dispatcher._cache.cache_path)
     except AttributeError:
         return "(no disk cache)"
+
+
+class _NoScipy:
+    """A meta-path finder that refuses scipy (see :func:`without_scipy`)."""
+
+    @staticmethod
+    def find_spec(name, path=None, target=None):
+        if name == "scipy" or name.startswith("scipy."):
+            raise ImportError("scipy is not needed to load ampt's kernels")
+        return None
+
+
+def without_scipy(load: Callable) -> Callable:
+    """Run ``load`` (the loading or compiling of kernels) with scipy refused, unless it is imported already.
+
+    The first time numba loads or compiles a function in a process it
+    imports its numpy registries, and ``numba.np.arraymath`` asks whether a
+    BLAS is there by importing ``scipy.linalg.cython_blas``: 0.15-0.3 s of a
+    cold ``ampt track`` (scipy's package init), for an answer the kernels never
+    use (they call no ``np.dot``, ``np.convolve`` or LAPACK). Refused, numba
+    records "no BLAS" (``_HAVE_BLAS``), which changes only how a later compile
+    in this process would build an inner product; ``np.dot`` itself still
+    imports scipy when compiled. Nothing is refused once scipy is loaded.
+    """
+
+    @functools.wraps(load)
+    def wrapper(*args, **kwargs):
+        if "scipy" in sys.modules:
+            return load(*args, **kwargs)
+        sys.meta_path.insert(0, _NoScipy)
+        try:
+            return load(*args, **kwargs)
+        finally:
+            sys.meta_path.remove(_NoScipy)
+
+    return wrapper
