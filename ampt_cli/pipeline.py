@@ -263,7 +263,7 @@ def track_log(
             folder = claim(out_dir, "track")  # the previous run's files go when this one is written
             steps_path = out_dir / f"steps.{fmt}"
             boxes_path = out_dir / f"union.{fmt}"
-            from ampt_cli.tracker.union_run import pose_names
+            from ampt_cli.robots.base import pose_names
 
             writer = stack.enter_context(StepWriter(steps_path, fmt, boxes_path=boxes_path,
                                                     pose_names=pose_names(robot)))

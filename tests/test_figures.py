@@ -28,7 +28,7 @@ from ampt_cli.report.plots import WIDTHS_SIZE, read_truth_track, run_figures
 from ampt_cli.robots import make_robot
 from ampt_cli.sweep.heatmap import heatmap_figure, heatmap_panels
 from ampt_cli.sweep.plan import LogEntry, layout
-from ampt_cli.tracker.union_run import pose_names
+from ampt_cli.robots.base import pose_names
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "sample_logs"

@@ -482,7 +482,7 @@ def _boxes_fig(out: Path, log: Path, config: str):
     from ampt_cli.report import read_boxes, read_steps
     from ampt_cli.report.plots import boxes_figure, read_truth_track
     from ampt_cli.robots import make_robot
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     robot = make_robot(config_for_log(config, log).robot)
     s = json.loads((out / "summary.json").read_text())

@@ -27,7 +27,7 @@ from ampt_cli.joints import encoder_error, joint_domains
 from ampt_cli.joints.gaps import accel_resolution, affected_steps
 from ampt_cli.pipeline import prepare_run
 from ampt_cli.robots import make_robot
-from ampt_cli.tracker.union_run import pose_names
+from ampt_cli.robots.base import pose_names
 from ampt_cli.tracker import TrackOptions, track_batch
 
 CONFIG = Path(__file__).resolve().parent.parent / "configs" / "dextar.toml"

@@ -37,7 +37,7 @@ from ampt_cli.pipeline import prepare_run
 from ampt_cli.robots import make_robot
 from ampt_cli.simulate import simulate
 from ampt_cli.tracker import TrackOptions, track_batch
-from ampt_cli.tracker.union_run import pose_names
+from ampt_cli.robots.base import pose_names
 
 ROOT = Path(__file__).resolve().parent.parent
 

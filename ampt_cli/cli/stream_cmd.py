@@ -91,7 +91,7 @@ def stream(
             jsonl.write(obj)
 
     from ampt_cli.robots import make_robot
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     args = dict(packets=packets, source=source, tau_percent=tau,
                 out_dir=out, fmt=fmt, on_change=on_change, emit=emit, report=report, ready=ready)

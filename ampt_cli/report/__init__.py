@@ -17,7 +17,7 @@ def write_reports(out_dir: Path, outcome, summary: dict, robot, fmt: str = "parq
     """Write ``steps.<fmt>`` from the rows kept in ``outcome``, then the rest."""
     out_dir.mkdir(parents=True, exist_ok=True)
     steps = out_dir / f"steps.{fmt}"
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     with StepWriter(steps, fmt, pose_names=pose_names(robot)) as w:
         w.add(outcome.rows)

@@ -82,7 +82,7 @@ def tracks_figure(panels, robot, title: str, truth=None, subtitles=None) -> Figu
     lo, hi = _limits(panels, truth)
     gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 240), np.linspace(lo[1], hi[1], 240))
     field = getattr(robot, "type2_field", None)
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     from ampt_cli.report.plots import _units
 

@@ -272,7 +272,7 @@ def boxes_figure(c: dict, robot, title: str, boxes_table: dict | None = None,
     The returned figure's main axes carry the legend; the inset is its child
     axes (``ax.child_axes``, labelled ``"zoom"``).
     """
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     names = pose_names(robot)
     units = _units(robot)
@@ -503,7 +503,7 @@ def efficiency_figure(c: dict, robot, title: str) -> Figure:
 
 def orientation_figure(c: dict, robot, title: str, truth: dict | None = None) -> Figure | None:
     """The pose coordinates beyond x, y (the 3-RPR's φ): the hull of the union over time; None without any."""
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     names, units = pose_names(robot), _units(robot)
     extra = names[2:]
@@ -562,7 +562,7 @@ def plot_run(out_dir: Path, c: dict[str, np.ndarray], robot, title: str,
     the rasterised parts of the others).
     """
     check_figure_options(dpi, fmt)
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     truth = read_truth_track(log_path, pose_names(robot))
     figs = run_figures(c, robot, title, boxes_table, truth=truth, success_width=success_width,

@@ -182,8 +182,7 @@ def accel_report(
         A width is negative, the centre is out of reach of a leg, or a
         number is not finite.
     """
-    from ampt_cli.robots.base import effort_unit, joint_unit, pose_units
-    from ampt_cli.tracker.union_run import pose_names, pose_scale
+    from ampt_cli.robots.base import effort_unit, joint_unit, pose_names, pose_scale, pose_units
 
     cfg = config if isinstance(config, Config) else load_config(config)
     robot = make_robot(cfg.robot)

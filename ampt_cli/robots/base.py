@@ -14,7 +14,7 @@ import numpy as np
 
 from ampt_cli.interval import Interval
 
-__all__ = ["RobotModel", "pose_units", "joint_unit", "effort_unit"]
+__all__ = ["RobotModel", "pose_names", "pose_scale", "pose_units", "joint_unit", "effort_unit"]
 
 
 @runtime_checkable
@@ -100,6 +100,17 @@ class RobotModel(Protocol):
 # ``jac_params(x, q, xi)`` (∂f/∂ξ, ``(..., n, p)``; the contraction's centred form uses
 # ``lce_sensitivity``) and ``ddm_vel(x, v, q, qd, tau, xi, platform_force)`` (ẍ with q̈ eliminated
 # through FKM2, Appendix A; ``ampt model accel`` reports it where a robot has it).
+
+
+def pose_names(robot) -> tuple[str, ...]:
+    """The names of the pose coordinates in the step table (``robot.pose_names``; default x, y)."""
+    return tuple(getattr(robot, "pose_names", ("x", "y")))
+
+
+def pose_scale(robot) -> np.ndarray:
+    """m per unit of each pose coordinate (``robot.pose_scale``; 1 for every coordinate by default)."""
+    s = getattr(robot, "pose_scale", None)
+    return np.ones(robot.n_pose) if s is None else np.asarray(s, dtype=np.float64)
 
 
 def pose_units(robot) -> tuple[str, ...]:

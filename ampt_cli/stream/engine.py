@@ -125,7 +125,7 @@ class OnlineTracker:
         self.max_gap = int(getattr(cfg.sampling, "max_gap", 1))
         self.max_speed = float(getattr(cfg.log, "max_joint_speed", np.inf))
         self.gaps: list[tuple[int, int]] = []  # (global sample index, samples missing before it)
-        from ampt_cli.tracker.union_run import pose_names
+        from ampt_cli.robots.base import pose_names
 
         self._names = pose_names(self.robot)
         self._n_changes = 0  # mode changes already announced on a record

@@ -72,7 +72,7 @@ def run_stream(
     """
     from ampt_cli.io.csv_stream import CsvLineReader
     from ampt_cli.stream.packets import PacketLayout
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     tracker = OnlineTracker(cfg, x0=x0, v0=v0, tau_percent=tau_percent, name=Path(source).stem or "stream",
                             source=source, keep_boxes=out_dir is not None)

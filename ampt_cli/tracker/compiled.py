@@ -221,7 +221,7 @@ class CompiledRuns:
         if self.pose.shape != (n,) or np.any(self.pose < 1):
             raise ValueError(f"pose_split needs {n} positive counts")
         from ampt_cli.tracker.union import weights
-        from ampt_cli.tracker.union_run import pose_names, pose_scale
+        from ampt_cli.robots.base import pose_names, pose_scale
 
         self.pscale = np.ascontiguousarray(pose_scale(robot))
         self.wgt = np.ascontiguousarray(weights(n, float(rules.split_horizon), self.pscale))

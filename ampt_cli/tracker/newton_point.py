@@ -163,7 +163,7 @@ def track_newton(
         if xi is None:
             xi = mid(robot.params)
     xi = np.asarray(xi, dtype=np.float64)
-    from ampt_cli.tracker.union_run import pose_names
+    from ampt_cli.robots.base import pose_names
 
     names = pose_names(robot)
     out = NewtonOutcome(name=name)

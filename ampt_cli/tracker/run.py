@@ -29,7 +29,7 @@ from ampt_cli.robots.base import RobotModel
 from ampt_cli.tracker.contraction import contract_cells, contract_groups
 from ampt_cli.tracker.step import StepInput, generic_step
 from ampt_cli.tracker.union import Boxes, UnionRules, scaled_width
-from ampt_cli.tracker.union_run import pose_names, pose_scale
+from ampt_cli.robots.base import pose_names, pose_scale
 from ampt_cli.tracker.verdict import RunOutcome, StepLog
 
 __all__ = ["RunSpec", "TrackOptions", "track_batch"]

@@ -14,7 +14,7 @@ import numpy as np
 
 from ampt_cli.inclusion import enclose_flow
 from ampt_cli.interval import Interval, intersect
-from ampt_cli.robots.base import RobotModel
+from ampt_cli.robots.base import RobotModel, pose_names, pose_scale
 from ampt_cli.tracker.contraction import MODE_GROUPS, contract_groups
 from ampt_cli.tracker.step import StepInput, acceleration_enclosure
 from ampt_cli.tracker.union import CAUSES, Boxes, absorb, bisect_rows, merge_to_cap, scaled_width, split_order
@@ -370,17 +370,6 @@ def _branches(new: Boxes, rows, scale=None) -> list[dict]:
                 "widest_box": float(np.max(scaled_width(_rows(new.x, sel), scale))),
             })
     return out
-
-
-def pose_scale(robot) -> np.ndarray:
-    """m per unit of each pose coordinate (``robot.pose_scale``; 1 for every coordinate by default)."""
-    s = getattr(robot, "pose_scale", None)
-    return np.ones(robot.n_pose) if s is None else np.asarray(s, dtype=np.float64)
-
-
-def pose_names(robot) -> tuple[str, ...]:
-    """The names of the pose coordinates in the step table (``robot.pose_names``; default x, y)."""
-    return tuple(getattr(robot, "pose_names", ("x", "y")))
 
 
 def _row(k, t, xn, vn, xw, vw, wx, wv, wpx, wpv, mode, unique, cells, near1, iters, nboxes, nref,
