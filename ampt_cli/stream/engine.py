@@ -169,7 +169,7 @@ class OnlineTracker:
     @property
     def finished(self) -> bool:
         """The run has its verdict (it stopped, or :meth:`close` was called)."""
-        return self._closed or bool(self._status[0] != 0)
+        return self._closed or (self._batch is not None and not self._batch.running)
 
     def push(self, t: float, q: Sequence[float], tau: Sequence[float], read_at: float | None = None) -> list[dict]:
         """Add one sample (time s, joint angles rad, torques N·m); returns the rows of the steps it completed.

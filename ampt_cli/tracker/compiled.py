@@ -32,6 +32,9 @@ import numpy as np
 
 from ampt_cli.interval import Interval
 from ampt_cli.tracker import union_kernel as K
+from ampt_cli.tracker import status as status_codes
+from ampt_cli.tracker.status import (RUNNING, STOP_ACCEL_EMPTY, STOP_LAST, STOP_NO_CELL, STOP_OUTSIDE, STOP_REFUTED,
+                                     STOP_UNPROVED, STOP_WIDE)
 from ampt_cli.tracker.union import CAUSES, Boxes
 
 __all__ = ["compiled_kernels", "track_compiled", "CompiledRuns", "warm_up", "load_kernels", "KernelLoad",
@@ -151,7 +154,7 @@ def _flush_stale(built: dict, hooks) -> None:
     from ampt_cli.interval import jit as jit_module
     from ampt_cli.tracker.jit_cache import flush_stale
 
-    parts = [Path(K.__file__), Path(__file__),
+    parts = [Path(K.__file__), Path(status_codes.__file__), Path(__file__),
              *getattr(hooks, "SOURCES", (Path(hooks.__file__), Path(jit_module.__file__)))]
     first = next(iter(built.values()))
     # one marker per robot: the specialisations of two robots have different sources
@@ -250,7 +253,7 @@ class CompiledRuns:
 
     @property
     def running(self) -> bool:
-        return bool(np.any(self.status == 0))
+        return bool(np.any(self.status == RUNNING))
 
     def _buffers(self, kc: int):
         bufs = self._out.get(kc)
@@ -288,9 +291,9 @@ class CompiledRuns:
         else:
             self.kern["track_entry"](*self._none, *args, fast)
         for r in range(self.nr):
-            if before[r] != 0:
+            if before[r] != RUNNING:
                 continue
-            last = int((self.stop_step[r] - 1 if self.status[r] != 0 else min(k0 + kc, int(self.n_steps[r])) - 1) - k0)
+            last = int((self.stop_step[r] - 1 if self.status[r] != RUNNING else min(k0 + kc, int(self.n_steps[r])) - 1) - k0)
             self._post(r, k0, last, times, hrec, irec, rrec, brec, bmode)
 
     def _post(self, r, k0, last, times, hrec, irec, rrec, brec, bmode) -> None:
@@ -305,8 +308,8 @@ class CompiledRuns:
         _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, self.want, self.status, self.stop_code,
                   self.outcomes, self.options, self.need_rows, self.on_steps, self.one_box, self.names,
                   {int(m) for m in self.smode[r, :c]}, self.pscale,
-                  self._verdict_width(r) if self.status[r] != 0 else None)  # read at the last step only
-        if self.status[r] != 0:
+                  self._verdict_width(r) if self.status[r] != RUNNING else None)  # read at the last step only
+        if self.status[r] != RUNNING:
             self.update_branches()
 
     def update_branches(self) -> None:
@@ -334,7 +337,7 @@ class CompiledRuns:
         """The verdict of every run still going when its steps ran out (a stream's end): as the last step's."""
         self.update_branches()
         for r in range(self.nr):
-            if self.status[r] != 0:
+            if self.status[r] != RUNNING:
                 continue
             out = self.outcomes[r]
             if r not in self.last_record:
@@ -389,7 +392,7 @@ def _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, want, status, s
     (``union.verdict_width``), None for the hull of the last record."""
     out = outcomes[r]
     dw = options.diverged_width
-    stopped = status[r] != 0
+    stopped = status[r] != RUNNING
     code = int(stop_code[r]) if stopped else 0
     refs_last = []
     for kk in np.flatnonzero(rrec[r, : last + 1].reshape(last + 1, 9).any(axis=1)):
@@ -427,11 +430,11 @@ def _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, want, status, s
     if nrec < last + 1:  # the stop step itself was not recorded
         verdict, why = _unrecorded_stop(code, options, one_box, refs_last)
         out.stop(verdict, step, t, why)
-    elif code == K.STOP_OUTSIDE:
+    elif code == STOP_OUTSIDE:
         out.stop("diverged", step, t, "left the workspace")
-    elif code == K.STOP_WIDE:
+    elif code == STOP_WIDE:
         out.stop("diverged", step, t, f"pose box wider than {dw} m")
-    elif code == K.STOP_LAST:
+    elif code == STOP_LAST:
         wx = float(_widths(hrec[r, last, 0], scale)) if final_width is None else final_width
         _last_step(out, step, t, int(rec[last, K.R_MODE]), wx, options, one_box, final_modes)
 
@@ -515,16 +518,16 @@ def _rows(steps, t, h, w, rec, brec, bmode, names) -> list[dict]:
 
 
 def _unrecorded_stop(code: int, options, one_box: bool, refs) -> tuple[str, str]:
-    if code == K.STOP_ACCEL_EMPTY:
+    if code == STOP_ACCEL_EMPTY:
         return "empty", "the acceleration enclosure is empty: models and bounds disagree"
-    if code == K.STOP_NO_CELL:
+    if code == STOP_NO_CELL:
         return "empty", "no pose is consistent with the measured joints"
-    if code == K.STOP_UNPROVED:
+    if code == STOP_UNPROVED:
         if one_box:
             return "diverged", f"no enclosure of the step proved in {options.kmax} inflations"
         return "diverged", (f"no enclosure of the step proved in {options.kmax} inflations, "
                             f"even after bisecting the box {options.rules.retry_depth} times")
-    if code == K.STOP_REFUTED:
+    if code == STOP_REFUTED:
         causes = ", ".join(sorted({c for c, _, _ in refs}))
         return "empty", (f"every box was refuted ({causes}): the models and the bounds contradict "
                          "the data (the stated uncertainties are too small)")

@@ -27,14 +27,13 @@ from ampt_cli.interval import Interval
 from ampt_cli.joints import DomainSource, JointDomains
 from ampt_cli.robots.base import RobotModel
 from ampt_cli.tracker.contraction import contract_cells, contract_groups
+from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING, SUCCESS
 from ampt_cli.tracker.step import StepInput, generic_step
 from ampt_cli.tracker.union import Boxes, UnionRules, scaled_width
 from ampt_cli.robots.base import pose_names, pose_scale
 from ampt_cli.tracker.verdict import RunOutcome, StepLog
 
 __all__ = ["RunSpec", "TrackOptions", "track_batch"]
-
-RUNNING, SUCCESS, DIVERGED, EMPTY = 0, 1, 2, 3
 
 
 @dataclass(frozen=True)

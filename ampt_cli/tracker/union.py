@@ -62,6 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ampt_cli.interval import Interval
+from ampt_cli.tracker.status import CAUSES  # why a box was refuted, in the order of the refutation counters
 
 __all__ = [
     "UnionRules",
@@ -114,10 +115,6 @@ def geometry_branches(params: Interval, parts: dict[int, int]) -> list[Interval]
         cells = cut_cells(params[None, :], splits)[0]
         out += [Interval._unsafe(cells.lo[c].copy(), cells.hi[c].copy()) for c in range(cells.shape[0])]
     return out
-
-CAUSES = ("dynamics", "workspace", "loop closure")
-"""Why a box was refuted, in the order of the refutation counters."""
-
 
 @dataclass(frozen=True)
 class UnionRules:

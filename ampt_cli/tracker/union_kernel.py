@@ -23,12 +23,17 @@ One call runs the steps ``k0 .. k0 + K - 1`` of every run of a batch: per run
 With ``one_box`` the groups are joined into their hull and nothing is split,
 retried or merged: the one-box tracker, float for float.
 
-Stop codes (``stop_code``): see ``tracker/compiled.py``.
+Status, stop and cause codes: ``tracker/status.py``.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from ampt_cli.tracker.status import (  # status, stop and cause codes: compile-time constants for numba
+    CAUSE_DYN, CAUSE_LCE, CAUSE_WS, DIVERGED, EMPTY, RUNNING, STOP_ACCEL_EMPTY, STOP_LAST, STOP_NO_CELL,
+    STOP_OUTSIDE, STOP_REFUTED, STOP_UNPROVED, STOP_WIDE, SUCCESS,
+)
 
 # -- placeholders, re-bound per robot by tracker/compiled.py -----------------
 robot_flow = None
@@ -41,19 +46,6 @@ robot_NPC = 32
 robot_NST = 8
 robot_QE = 13  # column of the joints at the step's end in the row buffer
 robot_QDE = 15  # column of the joint rates at the step's end
-
-RUNNING = 0
-STOP_LAST = 1  # the last step was tracked: success or not is decided from the record
-STOP_WIDE = 2  # a box wider than the divergence width
-STOP_UNPROVED = 3  # a step could not be proved
-STOP_REFUTED = 4  # every box refuted (union)
-STOP_ACCEL_EMPTY = 5  # one box: the acceleration enclosure is empty
-STOP_NO_CELL = 6  # one box: no cell survives
-STOP_OUTSIDE = 7  # one box: the predicted box left the workspace
-
-CAUSE_DYN = 0
-CAUSE_WS = 1
-CAUSE_LCE = 2
 
 # record columns (irec)
 R_RECORDED, R_MODE, R_UNIQUE, R_CELLS, R_NEAR1, R_ITER, R_BOXES, R_REFUTED = 0, 1, 2, 3, 4, 5, 6, 7
@@ -463,28 +455,28 @@ def _run(
         irec[r, kk, R_ITER] = iters
         if one_box:
             if nrow > 0 and rflg[0, 1] != 0:
-                status[r] = 3
+                status[r] = EMPTY
                 stop_code[r] = STOP_ACCEL_EMPTY
                 stop_step[r] = k + 1
                 break
             if nrow > 0 and rflg[0, 0] == 0:
-                status[r] = 2
+                status[r] = DIVERGED
                 stop_code[r] = STOP_UNPROVED
                 stop_step[r] = k + 1
                 break
             if ncount == 0:
-                status[r] = 3
+                status[r] = EMPTY
                 stop_code[r] = STOP_NO_CELL
                 stop_step[r] = k + 1
                 break
         else:
             if unproved:
-                status[r] = 2
+                status[r] = DIVERGED
                 stop_code[r] = STOP_UNPROVED
                 stop_step[r] = k + 1
                 break
             if ncount == 0:
-                status[r] = 3
+                status[r] = EMPTY
                 stop_code[r] = STOP_REFUTED
                 stop_step[r] = k + 1
                 break
@@ -538,17 +530,17 @@ def _run(
             sgeo[r, i] = ngeos[i]
         scount[r] = ncount
         if one_box and rflg[0, 3] == 0:
-            status[r] = 2
+            status[r] = DIVERGED
             stop_code[r] = STOP_OUTSIDE
             stop_step[r] = k + 1
             break
         if wmax > diverged_width:
-            status[r] = 2
+            status[r] = DIVERGED
             stop_code[r] = STOP_WIDE
             stop_step[r] = k + 1
             break
         if k == n_steps[r] - 1:
-            status[r] = 1
+            status[r] = SUCCESS  # provisional: compiled._post_run applies the verdict rule
             stop_code[r] = STOP_LAST
             stop_step[r] = k + 1
             break

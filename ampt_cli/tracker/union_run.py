@@ -16,14 +16,14 @@ from ampt_cli.inclusion import enclose_flow
 from ampt_cli.interval import Interval, intersect
 from ampt_cli.robots.base import RobotModel, pose_names, pose_scale
 from ampt_cli.tracker.contraction import MODE_GROUPS, contract_groups
+from ampt_cli.tracker.status import CAUSE_DYN as _DYN, CAUSE_LCE as _LCE, CAUSE_WS as _WS
+from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING, SUCCESS
 from ampt_cli.tracker.step import StepInput, acceleration_enclosure
 from ampt_cli.tracker.union import CAUSES, Boxes, absorb, bisect_rows, merge_to_cap, scaled_width, split_order
 from ampt_cli.tracker.verdict import RunOutcome
 
 __all__ = ["track_union"]
 
-RUNNING, SUCCESS, DIVERGED, EMPTY = 0, 1, 2, 3
-_DYN, _WS, _LCE = range(3)
 
 
 def _rows(a: Interval, idx) -> Interval:
