@@ -36,6 +36,7 @@ from ampt_cli.tracker import status as status_codes
 from ampt_cli.tracker.status import (RUNNING, STOP_ACCEL_EMPTY, STOP_LAST, STOP_NO_CELL, STOP_OUTSIDE, STOP_REFUTED,
                                      STOP_UNPROVED, STOP_WIDE)
 from ampt_cli.tracker.union import CAUSES, Boxes
+from ampt_cli.tracker.verdict import end_of_run
 
 __all__ = ["compiled_kernels", "track_compiled", "CompiledRuns", "warm_up", "load_kernels", "KernelLoad",
            "PARALLEL_MIN_RUNS"]
@@ -343,10 +344,9 @@ class CompiledRuns:
             if r not in self.last_record:
                 continue  # no step: RunOutcome.finish says so
             step, t, mode, wx = self.last_record[r]
-            self.status[r] = 1
             vw = self._verdict_width(r)
-            _last_step(out, step, t, mode, wx if vw is None else vw, self.options, self.one_box,
-                       {int(m) for m in self.smode[r, : self.scount[r]]})
+            self.status[r] = end_of_run(out, step, t, mode, wx if vw is None else vw, self.options.success_width,
+                                        None if self.one_box else {int(m) for m in self.smode[r, : self.scount[r]]})
 
     def _verdict_width(self, r: int) -> float | None:
         """``union.verdict_width`` of run ``r``'s boxes now; None when every box is in branch 0 (the hull)."""
@@ -436,7 +436,8 @@ def _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, want, status, s
         out.stop("diverged", step, t, f"pose box wider than {dw} m")
     elif code == STOP_LAST:
         wx = float(_widths(hrec[r, last, 0], scale)) if final_width is None else final_width
-        _last_step(out, step, t, int(rec[last, K.R_MODE]), wx, options, one_box, final_modes)
+        status[r] = end_of_run(out, step, t, int(rec[last, K.R_MODE]), wx, options.success_width,
+                               None if one_box else final_modes)
 
 
 def _row_keys(names: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
@@ -532,25 +533,6 @@ def _unrecorded_stop(code: int, options, one_box: bool, refs) -> tuple[str, str]
         return "empty", (f"every box was refuted ({causes}): the models and the bounds contradict "
                          "the data (the stated uncertainties are too small)")
     raise AssertionError(f"unexpected stop code {code}")
-
-
-def _last_step(out, step, t, mode, wx, options, one_box, modes: set) -> None:
-    ok = out.last_mode != 0 and mode != 0 and wx <= options.success_width
-    if ok:
-        out.stop("success", step, t, "")
-    elif one_box:
-        out.stop("diverged", step, t, "final mode not certified or final pose box wider than the success width")
-    else:
-        out.stop("diverged", step, t, last_step_reason(mode, modes))
-
-
-def last_step_reason(run_mode: int, modes: set) -> str:
-    """Why a union that reached the last step is not a success."""
-    if 1 in modes and -1 in modes:
-        return "both assembly modes remain consistent with the data and the bounds"
-    if run_mode == 0:
-        return "final mode not certified"
-    return "final pose box wider than the success width"
 
 
 def branch_tables(hooks, robot, options) -> tuple[np.ndarray, np.ndarray]:

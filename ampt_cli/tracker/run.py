@@ -27,11 +27,11 @@ from ampt_cli.interval import Interval
 from ampt_cli.joints import DomainSource, JointDomains
 from ampt_cli.robots.base import RobotModel
 from ampt_cli.tracker.contraction import contract_cells, contract_groups
-from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING, SUCCESS
+from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING
 from ampt_cli.tracker.step import StepInput, generic_step
 from ampt_cli.tracker.union import Boxes, UnionRules, scaled_width
 from ampt_cli.robots.base import pose_names, pose_scale
-from ampt_cli.tracker.verdict import RunOutcome, StepLog
+from ampt_cli.tracker.verdict import RunOutcome, StepLog, end_of_run
 
 __all__ = ["RunSpec", "TrackOptions", "track_batch"]
 
@@ -324,14 +324,7 @@ def _track_once(robot, runs, options, on_steps, progress, keep_rows, keep_boxes)
                 why = "left the workspace" if not inside[j] else f"pose box wider than {options.diverged_width} m"
                 out.stop("diverged", k + 1, t, why)
             elif k == lengths[r] - 1:
-                ok = out.last_mode != 0 and mode_l[j] != 0 and wx_l[j] <= options.success_width
-                status[r] = SUCCESS if ok else DIVERGED
-                out.stop(
-                    "success" if ok else "diverged",
-                    k + 1,
-                    t,
-                    "" if ok else "final mode not certified or final pose box wider than the success width",
-                )
+                status[r] = end_of_run(out, k + 1, t, mode_l[j], wx_l[j], options.success_width)
         x = _scatter(x, idx, xn)
         v = _scatter(v, idx, vn)
         if progress is not None:

@@ -17,10 +17,11 @@ from ampt_cli.interval import Interval, intersect
 from ampt_cli.robots.base import RobotModel, pose_names, pose_scale
 from ampt_cli.tracker.contraction import MODE_GROUPS, contract_groups
 from ampt_cli.tracker.status import CAUSE_DYN as _DYN, CAUSE_LCE as _LCE, CAUSE_WS as _WS
-from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING, SUCCESS
+from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING
 from ampt_cli.tracker.step import StepInput, acceleration_enclosure
 from ampt_cli.tracker.union import CAUSES, Boxes, absorb, bisect_rows, merge_to_cap, scaled_width, split_order
-from ampt_cli.tracker.verdict import RunOutcome
+from ampt_cli.tracker.union import verdict_width
+from ampt_cli.tracker.verdict import RunOutcome, end_of_run
 
 __all__ = ["track_union"]
 
@@ -343,17 +344,8 @@ def _finish_step(r, k, t, new: Boxes, fr, unproved, ref, status, outcomes, lengt
         status[r] = DIVERGED
         out.stop("diverged", k + 1, t, f"pose box wider than {options.diverged_width} m")
     elif k == lengths[r] - 1:
-        from ampt_cli.tracker.compiled import last_step_reason
-
-        from ampt_cli.tracker.union import verdict_width
-
         vw = wx if np.all(new.geo[rows] == 0) else verdict_width(_rows(new.x, rows), new.geo[rows], scale)
-        ok = out.last_mode != 0 and run_mode != 0 and vw <= options.success_width
-        status[r] = SUCCESS if ok else DIVERGED
-        if ok:
-            out.stop("success", k + 1, t, "")
-        else:
-            out.stop("diverged", k + 1, t, last_step_reason(run_mode, {int(m) for m in modes}))
+        status[r] = end_of_run(out, k + 1, t, run_mode, vw, options.success_width, {int(m) for m in modes})
 
 
 def _branches(new: Boxes, rows, scale=None) -> list[dict]:

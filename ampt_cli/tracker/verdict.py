@@ -11,13 +11,45 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-__all__ = ["RunOutcome", "StepLog", "VERDICTS", "SYMBOLS", "EXIT_CODES"]
+from ampt_cli.tracker.status import DIVERGED, SUCCESS
+
+__all__ = ["RunOutcome", "StepLog", "VERDICTS", "SYMBOLS", "EXIT_CODES", "end_of_run", "last_step_reason"]
 
 VERDICTS = ("success", "diverged", "empty")
 SYMBOLS = {"success": "✓", "diverged": "×", "empty": "∅"}
 EXIT_CODES = {"success": 0, "diverged": 3, "empty": 4}
 
 StepLog = list  # rows (dicts) of one run, as the tracker makes them
+
+ONE_BOX_REASON = "final mode not certified or final pose box wider than the success width"
+
+
+def end_of_run(out: "RunOutcome", step: int, time: float, mode: int, width: float, success_width: float,
+               modes: set | None = None) -> int:
+    """The verdict of a run that reached its last step: stops ``out``, returns its status (``SUCCESS`` or ``DIVERGED``).
+
+    A success when a mode was certified on the way (``out.last_mode``), the
+    final step's ``mode`` is certified and ``width`` (the final pose box's,
+    or ``union.verdict_width`` with geometry branches) is at most
+    ``success_width``.  ``modes``: the modes of the boxes left (set
+    tracking), which say why it is not a success; None for the one-box
+    tracker.  The one rule of every loop (``run.py``, ``union_run.py``,
+    ``compiled.py``).
+    """
+    if out.last_mode != 0 and mode != 0 and width <= success_width:
+        out.stop("success", step, time, "")
+        return SUCCESS
+    out.stop("diverged", step, time, ONE_BOX_REASON if modes is None else last_step_reason(mode, modes))
+    return DIVERGED
+
+
+def last_step_reason(run_mode: int, modes: set) -> str:
+    """Why a union that reached the last step is not a success."""
+    if 1 in modes and -1 in modes:
+        return "both assembly modes remain consistent with the data and the bounds"
+    if run_mode == 0:
+        return "final mode not certified"
+    return "final pose box wider than the success width"
 
 
 @dataclass
