@@ -226,7 +226,7 @@ def track_log(
     the robot's compiled kernel when it has one; ``numpy``: the reference).
     With ``plot``, the figures are written as ``plot_format`` (png, pdf,
     svg) at ``dpi``.  The compiled kernels are made ready before the
-    tracking starts (``tracker.compiled.load_kernels``), timed apart;
+    tracking starts (``tracker.warmup.load_kernels``), timed apart;
     ``on_compile`` is told when that is a compile (``cli/jit_notice.py``).
     """
     from ampt_cli.report import StepWriter, finish_reports
@@ -274,7 +274,7 @@ def track_log(
             from ampt_cli.tracker.run import _compiled_hooks
 
             if _compiled_hooks(robot, options) is not None:
-                from ampt_cli.tracker.compiled import load_kernels
+                from ampt_cli.tracker.warmup import load_kernels
 
                 kernels = load_kernels(robot, options, notice=on_compile)
         t0 = time.perf_counter()

@@ -3,7 +3,7 @@
 numba compiles a robot's kernels the first time they run on a machine (and
 after an upgrade of ampt or numba), then loads them from its disk cache.
 The compile takes tens of seconds; without a word it looks like a hang.
-:class:`CompileNotice` is the ``notice`` of ``tracker.compiled.load_kernels``:
+:class:`CompileNotice` is the ``notice`` of ``tracker.warmup.load_kernels``:
 one line when the compile starts (with a rich spinner on a terminal, a plain
 line otherwise, e.g. in CI), one when it ends, with where the kernels were
 cached.  A warm cache prints nothing.

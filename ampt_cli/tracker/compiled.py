@@ -23,23 +23,24 @@ makes, to the float.
 from __future__ import annotations
 
 import math
-import time
 import types
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ampt_cli.interval import Interval
+from ampt_cli.robots.base import pose_names, pose_scale
 from ampt_cli.tracker import union_kernel as K
 from ampt_cli.tracker import status as status_codes
+from ampt_cli.tracker.jit_cache import flush_stale
+from ampt_cli.tracker.start import platform_bounds, start_boxes
 from ampt_cli.tracker.status import (RUNNING, STOP_ACCEL_EMPTY, STOP_LAST, STOP_NO_CELL, STOP_OUTSIDE, STOP_REFUTED,
                                      STOP_UNPROVED, STOP_WIDE)
-from ampt_cli.tracker.union import CAUSES, Boxes
+from ampt_cli.tracker.union import CAUSES, Boxes, verdict_width, weights
+from ampt_cli.tracker.union_run import _branches
 from ampt_cli.tracker.verdict import end_of_run
 
-__all__ = ["compiled_kernels", "track_compiled", "CompiledRuns", "warm_up", "load_kernels", "KernelLoad",
-           "PARALLEL_MIN_RUNS"]
+__all__ = ["compiled_kernels", "track_compiled", "CompiledRuns", "warm_up", "PARALLEL_MIN_RUNS"]
 
 PARALLEL_MIN_RUNS: int | None = 16  # batches at least this large use the parallel kernel (None: never)
 REFINE = 1  # enclose_flow's default refine passes
@@ -153,7 +154,6 @@ def _initial(kern, q0, x0, v0, bpar, dyn, bpcells, eps_w, options, pose, one_box
 
 def _flush_stale(built: dict, hooks) -> None:
     from ampt_cli.interval import jit as jit_module
-    from ampt_cli.tracker.jit_cache import flush_stale
 
     parts = [Path(K.__file__), Path(status_codes.__file__), Path(__file__),
              *getattr(hooks, "SOURCES", (Path(hooks.__file__), Path(jit_module.__file__)))]
@@ -195,7 +195,6 @@ class CompiledRuns:
         from numba import get_num_threads
 
         from ampt_cli.interval.jit import rounds_to_nearest
-        from ampt_cli.tracker.run import start_boxes
 
         self.hooks = robot.compiled_hooks
         self.kern = compiled_kernels(self.hooks)
@@ -224,17 +223,12 @@ class CompiledRuns:
         self.pose = np.array(options.pose_split, dtype=np.int64)
         if self.pose.shape != (n,) or np.any(self.pose < 1):
             raise ValueError(f"pose_split needs {n} positive counts")
-        from ampt_cli.tracker.union import weights
-        from ampt_cli.robots.base import pose_names, pose_scale
-
         self.pscale = np.ascontiguousarray(pose_scale(robot))
         self.wgt = np.ascontiguousarray(weights(n, float(rules.split_horizon), self.pscale))
         self.names = pose_names(robot)
         q0 = np.stack([np.stack([r.q0.lo, r.q0.hi]) for r in runs])
         x0 = np.stack([np.stack([r.x0.lo, r.x0.hi]) for r in runs])
         v0 = np.stack([np.stack([r.v0.lo, r.v0.hi]) for r in runs])
-        from ampt_cli.tracker.run import platform_bounds
-
         self.eps_w = np.ascontiguousarray(platform_bounds(robot, runs))
         state = (self.sbox, self.smode, self.suniq, self.snear, self.scells, self.sgeo, self.scount)
         if nr:
@@ -319,8 +313,6 @@ class CompiledRuns:
         Computed when a run stops and at the end, not at every step: only the
         last value is reported.
         """
-        from ampt_cli.tracker.union_run import _branches
-
         if self.one_box:
             self._stale.clear()
             return
@@ -354,8 +346,6 @@ class CompiledRuns:
         geo = self.sgeo[r, :c]
         if c == 0 or np.all(geo == 0):
             return None
-        from ampt_cli.tracker.union import verdict_width
-
         n = self.n
         x = Interval._unsafe(self.sbox[r, :c, 0, :n].copy(), self.sbox[r, :c, 1, :n].copy())
         return verdict_width(x, geo, self.pscale)
@@ -581,8 +571,6 @@ def warm_up(robot, options, parallel: bool = False) -> None:
     q0 = np.zeros((1, 2, m))
     x0 = np.zeros((1, 2, n))
     fast = rounds_to_nearest()
-    from ampt_cli.tracker.union import weights
-
     wgt = weights(n, float(options.rules.split_horizon))
     _initial(kern, q0, x0, x0.copy(), bpar, robot.dyn_array(), bpcells, np.zeros((1, n)), options, pose,
              not options.rules.union, cap, wgt, np.ones(n), state, fast)
@@ -598,52 +586,3 @@ def warm_up(robot, options, parallel: bool = False) -> None:
     kern["track_entry"](*_no_runs(m, n), *args, fast)
     if parallel:
         kern["track_chunk_parallel"](*args, fast, PROBE)
-
-
-@dataclass
-class KernelLoad:
-    """How a robot's kernels were made ready: ``compiled`` (a cache miss) or loaded, in ``seconds``."""
-
-    robot: str
-    compiled: bool
-    seconds: float
-    where: str
-
-
-def _suffix(hooks) -> str:
-    return hooks.__name__.rsplit(".", 1)[-1]
-
-
-def load_kernels(robot, options, parallel: bool = False, notice=None) -> KernelLoad:
-    """:func:`warm_up`, timed, telling ``notice`` first when the kernels are not in numba's cache.
-
-    ``notice`` (or None) has ``start(robot_label, estimate_s)`` and
-    ``stop(robot_label, seconds, where, ok)`` (``cli/jit_notice.py``): a
-    compile takes tens of seconds, once per machine, ampt and numba version,
-    and must not look like a hang.  The cache miss is read from numba's index
-    files (``jit_cache.cached``), before anything is loaded.
-    """
-    from ampt_cli.tracker.jit_cache import cache_folder, cached
-    from ampt_cli.tracker.warmup import COMPILE_ESTIMATE_S, ROBOT_LABELS
-
-    t0 = time.perf_counter()
-    hooks = robot.compiled_hooks
-    kern = compiled_kernels(hooks)
-    entries = [kern["track_entry"], hooks.hook_param_cells]
-    if parallel:
-        entries.append(kern["track_chunk_parallel"])
-    cold = not cached(entries)
-    suffix = _suffix(hooks)
-    label = ROBOT_LABELS.get(suffix, suffix)
-    where = cache_folder(kern["track_entry"])
-    if cold and notice is not None:
-        notice.start(label, COMPILE_ESTIMATE_S.get(suffix, 60))
-    ok = False
-    try:
-        warm_up(robot, options, parallel=parallel)
-        ok = True
-    finally:
-        seconds = time.perf_counter() - t0
-        if cold and notice is not None:
-            notice.stop(label, seconds, where, ok)
-    return KernelLoad(robot=label, compiled=cold, seconds=seconds, where=where)

@@ -25,12 +25,15 @@ import numpy as np
 
 from ampt_cli.interval import Interval
 from ampt_cli.joints import DomainSource, JointDomains
-from ampt_cli.robots.base import RobotModel
-from ampt_cli.tracker.contraction import contract_cells, contract_groups
+from ampt_cli.tracker.baselines import baseline_stepper
+from ampt_cli.tracker.compiled import track_compiled
+from ampt_cli.tracker.contraction import contract_cells
+from ampt_cli.tracker.start import platform_bounds
 from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING
 from ampt_cli.tracker.step import StepInput, generic_step
-from ampt_cli.tracker.union import Boxes, UnionRules, scaled_width
-from ampt_cli.robots.base import pose_names, pose_scale
+from ampt_cli.tracker.union import UnionRules, scaled_width
+from ampt_cli.tracker.union_run import track_union
+from ampt_cli.robots.base import RobotModel, pose_names, pose_scale
 from ampt_cli.tracker.verdict import RunOutcome, StepLog, end_of_run
 
 __all__ = ["RunSpec", "TrackOptions", "track_batch"]
@@ -218,8 +221,6 @@ def _track_once(robot, runs, options, on_steps, progress, keep_rows, keep_boxes)
     """One pass of :func:`track_batch` over every run, with ``options`` as they are."""
     need_rows = on_steps is not None or keep_rows
     if options.method == "dynamics" and _compiled_hooks(robot, options) is not None:
-        from ampt_cli.tracker.compiled import track_compiled
-
         outcomes = _outcomes(runs, keep_rows)
         status = np.full(len(runs), RUNNING)
         track_compiled(robot, runs, options, _BatchSteps(runs), outcomes, on_steps, progress, need_rows, keep_boxes,
@@ -228,8 +229,6 @@ def _track_once(robot, runs, options, on_steps, progress, keep_rows, keep_boxes)
             out.finish()
         return outcomes
     if options.rules.union and options.method == "dynamics":
-        from ampt_cli.tracker.union_run import track_union
-
         outcomes = _outcomes(runs, keep_rows)
         status = np.full(len(runs), RUNNING)
         track_union(robot, runs, options, _BatchSteps(runs), outcomes, on_steps, progress, need_rows, keep_boxes,
@@ -334,18 +333,6 @@ def _track_once(robot, runs, options, on_steps, progress, keep_rows, keep_boxes)
     return outcomes
 
 
-def platform_bounds(robot: RobotModel, runs: list[RunSpec]) -> np.ndarray:
-    """``(R, n)``: per run, the bound on the unmodelled platform-side effort of each pose coordinate.
-
-    The robot says which coordinates take the force (N) and which the moment
-    (N·m) (``platform_bounds(force, moment)``); by default every coordinate
-    takes the force.
-    """
-    f = getattr(robot, "platform_bounds", None)
-    rows = [f(r.platform_force, r.platform_moment) if f is not None else [r.platform_force] * robot.n_pose for r in runs]
-    return np.array(rows, dtype=np.float64).reshape(len(runs), robot.n_pose)
-
-
 def _compiled_hooks(robot: RobotModel, options: TrackOptions):
     """The robot's compiled hooks when the options allow them (backend ``auto`` or ``fused``), else None."""
     if options.backend == "numpy":
@@ -363,64 +350,6 @@ def _outcomes(runs: list[RunSpec], keep_rows: bool) -> list[RunOutcome]:
     ]
 
 
-def initial_boxes(robot: RobotModel, runs: list[RunSpec], options: TrackOptions, outcomes, status) -> Boxes:
-    """Set tracking's boxes at sample 0: the initial box contracted with the first joint sample, by mode.
-
-    As in the one-box tracker the velocity box is the initial one (the joint
-    rate is unknown before the first step); a run none of whose cells
-    survives stops ``empty`` at step 0.
-    """
-    from ampt_cli.tracker.union_run import _boxes_from_groups
-
-    x = Interval._unsafe(np.stack([r.x0.lo for r in runs]), np.stack([r.x0.hi for r in runs]))
-    v = Interval._unsafe(np.stack([r.v0.lo for r in runs]), np.stack([r.v0.hi for r in runs]))
-    q0 = Interval._unsafe(np.stack([r.q0.lo for r in runs]), np.stack([r.q0.hi for r in runs]))
-    no_qd = Interval._unsafe(np.full(q0.shape, -np.inf), np.full(q0.shape, np.inf))
-    args = (robot, x, v, q0, no_qd, robot.params, options.pose_split, options.param_split, options.newton_iterations)
-    from ampt_cli.tracker.union import geometry_branches
-
-    branches = geometry_branches(robot.params, options.geometry_branches)
-    owners = np.arange(len(runs))
-    if options.rules.union and len(branches) > 1:
-        # every box in its geometry branch from the start: per run, branch 1's groups, then branch 2's, ...
-        per = []
-        for g in range(1, len(branches)):
-            b, _ = _boxes_from_groups(contract_groups(*args[:5], branches[g], *args[6:]), owners, keep_v=v,
-                                      geo=np.full(len(runs), g))
-            per.append(b)
-        boxes = Boxes.concat([b.take(np.flatnonzero(b.owner == r)) for r in owners for b in per], robot.n_pose)
-    elif options.rules.union:
-        boxes, counts = _boxes_from_groups(contract_groups(*args), owners, keep_v=v)
-    else:  # the one-box tracker: the hull of every cell, as the one group
-        groups = [contract_cells(*args)]
-        boxes, counts = _boxes_from_groups(groups, owners, keep_v=v)
-    if not options.rules.union:
-        boxes.mode = groups[0].mode[boxes.owner].astype(np.int8)
-    else:
-        from ampt_cli.tracker.union import absorb, merge_to_cap
-
-        scale = pose_scale(robot)
-        parts = []
-        for r in range(len(runs)):
-            rows = list(np.flatnonzero(boxes.owner == r))
-            kept = merge_to_cap(boxes, absorb(boxes, rows, options.rules, scale), options.rules, scale)
-            parts.append(boxes.take(kept))
-        boxes = Boxes.concat(parts, robot.n_pose)
-    for r in range(len(runs)):
-        start_boxes(outcomes[r], boxes.mode[boxes.owner == r], status, r)
-    return boxes
-
-
-def start_boxes(out: RunOutcome, modes: np.ndarray, status: np.ndarray, r: int) -> None:
-    """Start mode and box count of a run from the modes of its initial boxes; ``empty`` if there is none."""
-    mode = int(modes[0]) if len(modes) and np.all(modes == modes[0]) else 0
-    out.start_mode = out.last_mode = mode
-    out.note_boxes(len(modes), [])
-    if len(modes) == 0:
-        status[r] = EMPTY
-        out.stop("empty", 0, 0.0, "the initial pose box holds no pose consistent with the first joint sample")
-
-
 def _stepper(robot: RobotModel, options: TrackOptions):
     """The step function of the one-box numpy loop: the reference step, or a
     baseline's (``tracker/baselines.py``) when ``options.method`` names one.
@@ -428,8 +357,6 @@ def _stepper(robot: RobotModel, options: TrackOptions):
     (The dynamics method runs in the compiled tracker whenever the robot has
     one and ``options.backend`` allows it: see :func:`track_batch`.)"""
     if options.method != "dynamics":
-        from ampt_cli.tracker.baselines import baseline_stepper
-
         return baseline_stepper(robot, options)
     if options.backend == "fused":
         raise ValueError("this robot model offers no compiled step (numba missing?)")

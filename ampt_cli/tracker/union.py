@@ -62,6 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ampt_cli.interval import Interval
+from ampt_cli.tracker.contraction import cut_cells
 from ampt_cli.tracker.status import CAUSES  # why a box was refuted, in the order of the refutation counters
 
 __all__ = [
@@ -107,8 +108,6 @@ def geometry_branches(params: Interval, parts: dict[int, int]) -> list[Interval]
     parameter varies fastest, as ``contraction.cut_cells``); no part above 1:
     only the whole box.
     """
-    from ampt_cli.tracker.contraction import cut_cells
-
     splits = tuple(int(parts.get(i, 1)) for i in range(params.shape[-1]))
     out = [params]
     if any(s > 1 for s in splits):

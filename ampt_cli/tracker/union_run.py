@@ -16,11 +16,13 @@ from ampt_cli.inclusion import enclose_flow
 from ampt_cli.interval import Interval, intersect
 from ampt_cli.robots.base import RobotModel, pose_names, pose_scale
 from ampt_cli.tracker.contraction import MODE_GROUPS, contract_groups
+from ampt_cli.tracker.start import boxes_from_groups as _boxes_from_groups
+from ampt_cli.tracker.start import initial_boxes, platform_bounds
 from ampt_cli.tracker.status import CAUSE_DYN as _DYN, CAUSE_LCE as _LCE, CAUSE_WS as _WS
 from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING
 from ampt_cli.tracker.step import StepInput, acceleration_enclosure
 from ampt_cli.tracker.union import CAUSES, Boxes, absorb, bisect_rows, merge_to_cap, scaled_width, split_order
-from ampt_cli.tracker.union import verdict_width
+from ampt_cli.tracker.union import geometry_branches, verdict_width
 from ampt_cli.tracker.verdict import RunOutcome, end_of_run
 
 __all__ = ["track_union"]
@@ -66,40 +68,6 @@ def _by_branch(geo: np.ndarray, branches: list, fn):
                                  for f in fields(first[i])}) for i in range(len(first))]
 
 
-def _boxes_from_groups(groups, owner, keep_v: Interval | None = None, geo=None) -> tuple[Boxes, np.ndarray]:
-    """The non-empty groups of each row as boxes, row-major in group order; and the count per row.
-
-    ``geo (rows,)``: the geometry branch of each row, kept by its boxes (default 0).
-    """
-    n_rows = len(owner)
-    parts, counts = [], np.zeros(n_rows, np.int64)
-    order = []
-    for r in range(n_rows):
-        for gi, g in enumerate(groups):
-            if g.alive[r] > 0:
-                order.append((r, gi))
-                counts[r] += 1
-    if not order:
-        return Boxes.concat([], groups[0].x.shape[-1]), counts
-    r_idx = np.array([r for r, _ in order])
-    g_idx = np.array([gi for _, gi in order])
-    xlo = np.stack([g.x.lo for g in groups])[g_idx, r_idx]
-    xhi = np.stack([g.x.hi for g in groups])[g_idx, r_idx]
-    if keep_v is None:
-        vlo = np.stack([g.v.lo for g in groups])[g_idx, r_idx]
-        vhi = np.stack([g.v.hi for g in groups])[g_idx, r_idx]
-    else:
-        vlo, vhi = keep_v.lo[r_idx], keep_v.hi[r_idx]
-    mode = np.array([MODE_GROUPS[gi] for gi in g_idx], dtype=np.int8)
-    uniq = np.stack([g.unique for g in groups])[g_idx, r_idx]
-    near = np.stack([g.near_type1 for g in groups])[g_idx, r_idx]
-    cells = np.stack([g.alive for g in groups])[g_idx, r_idx].astype(np.int64)
-    bgeo = np.zeros(len(r_idx), np.int64) if geo is None else np.asarray(geo, np.int64)[r_idx]
-    parts.append(Boxes(Interval._unsafe(xlo, xhi), Interval._unsafe(vlo, vhi), owner[r_idx], mode, uniq, near, cells,
-                       bgeo))
-    return parts[0], counts
-
-
 class _Refutations:
     """Per run and step: counts of refuted boxes by (cause, mode)."""
 
@@ -130,17 +98,11 @@ def track_union(
 
     ``steps`` is the tracker's ``_BatchSteps`` of the runs.
     """
-    from ampt_cli.tracker.run import initial_boxes
-
-    from ampt_cli.tracker.union import geometry_branches
-
     rules = options.rules
     branches = geometry_branches(robot.params, options.geometry_branches)
     n = robot.n_pose
     scale = pose_scale(robot)
     nr = len(runs)
-    from ampt_cli.tracker.run import platform_bounds
-
     eps_w = platform_bounds(robot, runs)
     boxes = initial_boxes(robot, runs, options, outcomes, status)
     lengths = steps.lengths
