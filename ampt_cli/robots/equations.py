@@ -4,7 +4,7 @@ A robot's equations module (``robots/rpr3_equations.py``) holds plain Python
 functions that call the uniform interval API (``interval/ops.py``:
 ``add(a, b, f)``, ``mul``, ``cos``, ...) through module-level names, and lists
 them in ``EQUATIONS``.  :func:`bind` copies every listed function with its
-globals re-bound to one backend's API:
+globals re-bound to one backend's API (``interval/rebind.py``):
 
 * ``"numpy"``: ``interval/ops.py``, the batched core: the functions run on
   :class:`~ampt_cli.interval.Interval` batches (the reference the generic
@@ -25,6 +25,8 @@ globals are plain module objects; the copies get a name per robot
 from __future__ import annotations
 
 import types
+
+from ampt_cli.interval.rebind import rebind_all
 
 __all__ = ["bind"]
 
@@ -47,18 +49,16 @@ def bind(module: types.ModuleType, backend: str) -> types.SimpleNamespace:
     g = dict(vars(module))
     g.update({name: getattr(api, name) for name in api.__all__})
     suffix = module.__name__.rsplit(".", 1)[-1].replace("_equations", "")
-    names = [n for n, v in vars(module).items() if isinstance(v, types.FunctionType) and v.__module__ == module.__name__]
-    out = {}
-    for name in names:
-        f0 = getattr(module, name)
-        f = types.FunctionType(f0.__code__, g, name, f0.__defaults__, f0.__closure__)
-        f.__qualname__ = f"{name}__{suffix}"
-        f.__module__ = module.__name__
-        if backend == "numba":
-            from numba import njit
+    functions = {n: v for n, v in vars(module).items()
+                 if isinstance(v, types.FunctionType) and v.__module__ == module.__name__}
+    if backend == "numba":
+        from numba import njit
 
-            f = njit(cache=True, error_model="numpy", inline="always" if name in _INLINE else "never")(f)
-        g[name] = out[name] = f
+        def wrap(name, f):
+            return njit(cache=True, error_model="numpy", inline="always" if name in _INLINE else "never")(f)
+    else:
+        wrap = None
+    out = rebind_all(functions, g, suffix, wrap)
     ns = types.SimpleNamespace(**out, module=module, backend=backend)
     _BOUND[key] = ns
     return ns

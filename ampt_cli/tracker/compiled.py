@@ -29,6 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from ampt_cli.interval import Interval
+from ampt_cli.interval import rebind as rebind_module
+from ampt_cli.interval.rebind import rebind_all
 from ampt_cli.robots.base import pose_names, pose_scale
 from ampt_cli.tracker import union_kernel as K
 from ampt_cli.tracker import status as status_codes
@@ -84,15 +86,9 @@ def compiled_kernels(hooks: types.ModuleType) -> dict:
     # into both _run and initial_boxes they took longer to compile (18.4 s against 15.0 s for the
     # five-bar's driver).  _run and track_chunk_serial take more than 30 arguments, which CPython passes
     # as *args and numba cannot inline (the parallel entry calls the same _run).
-    built = {}
-    for name in (*K.TEMPLATE, "track_entry"):
-        f0 = track_entry if name == "track_entry" else getattr(K, name)
-        f = types.FunctionType(f0.__code__, g, name, f0.__defaults__, f0.__closure__)
-        f.__qualname__ = f"{name}__{suffix}"
-        f.__module__ = f0.__module__
-        d = njit(cache=True, error_model="numpy", parallel=name == "track_chunk_parallel",
-                 inline="always" if name in _INLINE else "never")(f)
-        g[name] = built[name] = d
+    built = rebind_all({**{name: getattr(K, name) for name in K.TEMPLATE}, "track_entry": track_entry}, g, suffix,
+                       lambda name, f: njit(cache=True, error_model="numpy", parallel=name == "track_chunk_parallel",
+                                            inline="always" if name in _INLINE else "never")(f))
     _flush_stale(built, hooks)
     _BUILT[key] = built
     return built
@@ -155,7 +151,7 @@ def _initial(kern, q0, x0, v0, bpar, dyn, bpcells, eps_w, options, pose, one_box
 def _flush_stale(built: dict, hooks) -> None:
     from ampt_cli.interval import jit as jit_module
 
-    parts = [Path(K.__file__), Path(status_codes.__file__), Path(__file__),
+    parts = [Path(K.__file__), Path(status_codes.__file__), Path(__file__), Path(rebind_module.__file__),
              *getattr(hooks, "SOURCES", (Path(hooks.__file__), Path(jit_module.__file__)))]
     first = next(iter(built.values()))
     # one marker per robot: the specialisations of two robots have different sources

@@ -563,7 +563,8 @@ def build_hooks(equations):
     from numba import njit
 
     from ampt_cli.interval import jit as J
-    from ampt_cli.interval import jit_ops
+    from ampt_cli.interval import jit_ops, rebind
+    from ampt_cli.interval.rebind import rebind_all
     from ampt_cli.robots import equations as equations_binder
     from ampt_cli.robots.equations import bind
 
@@ -581,17 +582,11 @@ def build_hooks(equations):
              j_intersect=J.intersect, j_mid=J.mid, j_inflate=J.inflate, j_interior=J.interior, j_sqr=J.sqr,
              j_up=J.up, j_point_inverse2=J.point_inverse2)
     suffix = key.rsplit(".", 1)[-1].replace("_equations", "")
-    out = {}
-    for name in TEMPLATE:
-        f0 = globals()[name]
-        f = types.FunctionType(f0.__code__, g, name, f0.__defaults__, f0.__closure__)
-        f.__qualname__ = f"{name}__{suffix}"
-        f.__module__ = __name__
-        # the helpers are inlined into the hooks at numba's level, so that LLVM sees one function per hook
-        # (the work arrays stay local and the equations' shared terms are computed once): measured 1.3-1.4x
-        # faster (bench/track.py), for a longer first compile
-        inline = "never" if name.startswith("hook_") else "always"
-        g[name] = out[name] = njit(cache=True, error_model="numpy", inline=inline)(f)
+    # the helpers are inlined into the hooks at numba's level, so that LLVM sees one function per hook
+    # (the work arrays stay local and the equations' shared terms are computed once): measured 1.3-1.4x
+    # faster (bench/track.py), for a longer first compile
+    out = rebind_all({name: globals()[name] for name in TEMPLATE}, g, suffix, lambda name, f: njit(
+        cache=True, error_model="numpy", inline="never" if name.startswith("hook_") else "always")(f))
     nin = 2 * n + 1 + 6 * m
     hooks = types.SimpleNamespace(
         **{k: out[k] for k in ("hook_flow", "hook_prepare", "hook_cells", "hook_param_cells")},
@@ -601,7 +596,7 @@ def build_hooks(equations):
         # every file the compiled code comes from: a change to any must flush numba's cache (it tracks the
         # template file only)
         SOURCES=(Path(__file__), Path(equations.__file__), Path(J.__file__), Path(jit_ops.__file__),
-                 Path(equations_binder.__file__)),
+                 Path(equations_binder.__file__), Path(rebind.__file__)),
     )
     from ampt_cli.tracker.jit_cache import flush_stale
 
