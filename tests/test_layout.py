@@ -69,3 +69,96 @@ def test_module_declares_all(path):
 
 def test_layout_checks_see_modules():
     assert _modules("interval") and _modules("config")
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imported_modules(path: Path, known: set[str]) -> set[str]:
+    """The modules of ``known`` that ``path`` imports, deferred imports (in function bodies) included.
+
+    ``from package import name`` counts as an import of ``package.name`` when
+    that is a module of ``known``, else of ``package``.
+    """
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            base = _imports(ast.Module(body=[node], type_ignores=[]), path)[0]
+            names = [alias.name for alias in node.names]
+            if isinstance(node, ast.Import):
+                out.update(n for n in names if n in known)
+                continue
+            subs = [f"{base}.{n}" for n in names if f"{base}.{n}" in known]
+            out.update(subs)
+            if len(subs) < len(names) and base in known:
+                out.add(base)
+    return out - {_module_name(path)}
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of ``graph`` (module -> the modules it imports) as a path, or None."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    path: list[str] = []
+
+    def visit(node):
+        state[node] = 1
+        path.append(node)
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == 1:
+                return path[path.index(nxt):] + [nxt]
+            if nxt not in state:
+                found = visit(nxt)
+                if found:
+                    return found
+        path.pop()
+        state[node] = 2
+        return None
+
+    for node in sorted(graph):
+        if node not in state:
+            found = visit(node)
+            if found:
+                return found
+    return None
+
+
+def test_cycle_finder():
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+
+
+def test_tracker_modules_import_no_cycle():
+    """No import cycle among ``tracker/``'s modules: what two of them share lives in a module both import."""
+    paths = _modules("tracker")
+    known = {_module_name(p) for p in paths}
+    graph = {_module_name(p): _imported_modules(p, known) for p in paths}
+    assert "ampt_cli.tracker.union_kernel" in graph["ampt_cli.tracker.compiled"]  # the resolver sees `from x import mod`
+    cycle = _cycle(graph)
+    assert cycle is None, "tracker/ imports in a circle: " + " -> ".join(cycle)
+
+
+# The one known exception, to be removed when the tracker builds a robot's compiled step itself
+# (``generic_hooks.build_hooks(robot.EQUATIONS_MODULE)``) instead of asking the robot for it:
+# ``EquationsRobot.compiled_hooks``, a property tests/test_compiled_step.py reads.
+_ROBOTS_UPWARD = {("generic.py", "ampt_cli.tracker.generic_hooks")}
+
+
+def _tracker_imports(path: Path) -> list[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    return [name for name in _imports(tree, path) if name == "ampt_cli.tracker" or name.startswith("ampt_cli.tracker.")]
+
+
+@pytest.mark.parametrize("path", _modules("robots"), ids=lambda p: p.name)
+def test_robots_import_no_tracker(path):
+    """The robots layer sits below the tracker (docs/architecture.md): a robot never imports ``ampt_cli.tracker``."""
+    bad = [name for name in _tracker_imports(path) if (path.name, name) not in _ROBOTS_UPWARD]
+    assert not bad, f"{path.relative_to(PACKAGE.parent)} imports {bad} (robots/ may import interval/ only)"
+
+
+def test_robots_upward_exceptions_still_needed():
+    for name, target in sorted(_ROBOTS_UPWARD):
+        found = [p for p in _modules("robots") if p.name == name]
+        assert found and target in _tracker_imports(found[0]), f"robots/{name} no longer imports {target}: drop the exception"
