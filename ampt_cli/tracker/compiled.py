@@ -5,14 +5,15 @@ A robot opts in by offering ``compiled_hooks``: a module of numba functions
 sizes (``HOOK_NPOSE``, ``HOOK_NIN``, ``HOOK_NPRE``, ``HOOK_NPC``, ``HOOK_NST``,
 ``DOMAIN_FIELDS``): ``tracker/generic_hooks.build_hooks`` makes them from the
 robot's equations (``robots/generic.EquationsRobot.compiled_hooks``).  The template's
-functions are copied with their ``robot_*`` globals bound to those hooks and
-compiled with numba's disk cache, under a name per robot
-(``_run__fivebar``): numba caches neither closures nor functions passed as
-arguments (their key changes with every process), but it caches a function
-whose globals are plain module-level objects.  numba stamps a cache entry
-with the template file only, so a digest of the template, the hooks module
-and ``interval/jit.py`` is kept beside the cache and stale entries are
-flushed when it changes.
+functions are copied with their ``robot_*`` globals bound to those hooks
+(``interval/rebind.py``) and compiled with numba's disk cache, under a name
+per robot (``_run__fivebar``): numba caches neither closures nor functions
+passed as arguments (their key changes with every process), but it caches a
+function whose globals are plain module-level objects.  numba stamps a cache
+entry with the template file only, so a digest of the template, this file,
+``tracker/status.py`` (the codes the template reads as constants),
+``interval/rebind.py`` and the hooks' sources is kept beside the cache and
+stale entries are flushed when it changes.
 
 :func:`track_compiled` runs a batch in chunks of steps, one kernel call per
 chunk, and turns the records into the outcomes and rows that the reference
@@ -32,8 +33,8 @@ from ampt_cli.interval import Interval
 from ampt_cli.interval import rebind as rebind_module
 from ampt_cli.interval.rebind import rebind_all
 from ampt_cli.robots.base import pose_names, pose_scale
-from ampt_cli.tracker import union_kernel as K
 from ampt_cli.tracker import status as status_codes
+from ampt_cli.tracker import union_kernel as K
 from ampt_cli.tracker.jit_cache import flush_stale
 from ampt_cli.tracker.start import platform_bounds, start_boxes
 from ampt_cli.tracker.status import (RUNNING, STOP_ACCEL_EMPTY, STOP_LAST, STOP_NO_CELL, STOP_OUTSIDE, STOP_REFUTED,

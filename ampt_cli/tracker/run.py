@@ -25,6 +25,7 @@ import numpy as np
 
 from ampt_cli.interval import Interval
 from ampt_cli.joints import DomainSource, JointDomains
+from ampt_cli.robots.base import RobotModel, pose_names, pose_scale
 from ampt_cli.tracker.baselines import baseline_stepper
 from ampt_cli.tracker.compiled import track_compiled
 from ampt_cli.tracker.contraction import contract_cells
@@ -33,7 +34,6 @@ from ampt_cli.tracker.status import DIVERGED, EMPTY, RUNNING
 from ampt_cli.tracker.step import StepInput, generic_step
 from ampt_cli.tracker.union import UnionRules, scaled_width
 from ampt_cli.tracker.union_run import track_union
-from ampt_cli.robots.base import RobotModel, pose_names, pose_scale
 from ampt_cli.tracker.verdict import RunOutcome, StepLog, end_of_run
 
 __all__ = ["RunSpec", "TrackOptions", "track_batch"]

@@ -28,7 +28,6 @@ from ampt_cli.tracker.verdict import RunOutcome, end_of_run
 __all__ = ["track_union"]
 
 
-
 def _rows(a: Interval, idx) -> Interval:
     return Interval._unsafe(a.lo[idx], a.hi[idx])
 
