@@ -24,6 +24,7 @@ from ampt_cli.io import Recording, log_stem, read_recording
 from ampt_cli.joints import DomainSource, encoder_error_for, torque_bound
 from ampt_cli.robots import make_robot
 from ampt_cli.tracker import RunOutcome, RunSpec, TrackOptions, track_batch
+from ampt_cli.tracker.verdict import BOTH_MODES
 
 __all__ = ["TrackResult", "prepare_run", "track_log", "summary_of", "joint_accel_torque_percent", "need_log_file"]
 
@@ -178,8 +179,7 @@ def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds:
         }
     )
     joints = getattr(rec, "q", None)  # a stream's recording keeps no joint history: no limit there
-    if joints is not None and d.get("verdict") == "diverged" and str(d.get("reason", "")).startswith(
-            "both assembly modes remain"):
+    if joints is not None and d.get("verdict") == "diverged" and str(d.get("reason", "")).startswith(BOTH_MODES):
         from ampt_cli.tracker.limit import tracker_limit
 
         # undecidable or missed: a hint, never a verdict

@@ -32,12 +32,14 @@ from __future__ import annotations
 import dataclasses
 from typing import Callable
 
+from ampt_cli.tracker.verdict import LAST_STEP_REASONS
+
 __all__ = ["undecided_at_the_end", "refined_options", "refine"]
 
 CONCLUSIVE = ("success", "empty")
-# why a run that reached its last step is not a success (compiled.last_step_reason, run._track_once); a run
-# stopped before (a box too wide, out of the workspace, a step not proved) is not tracked again
-_AT_THE_END = ("both assembly modes remain", "final mode not certified", "final pose box wider than the success width")
+# why a run that reached its last step is not a success (verdict.end_of_run); a run stopped before (a box
+# too wide, out of the workspace, a step not proved) is not tracked again
+_AT_THE_END = LAST_STEP_REASONS
 
 
 def undecided_at_the_end(outcome) -> bool:

@@ -13,7 +13,8 @@ from typing import Any, Callable
 
 from ampt_cli.tracker.status import DIVERGED, SUCCESS
 
-__all__ = ["RunOutcome", "StepLog", "VERDICTS", "SYMBOLS", "EXIT_CODES", "end_of_run", "last_step_reason"]
+__all__ = ["RunOutcome", "StepLog", "VERDICTS", "SYMBOLS", "EXIT_CODES", "end_of_run", "last_step_reason",
+           "LAST_STEP_REASONS", "BOTH_MODES"]
 
 VERDICTS = ("success", "diverged", "empty")
 SYMBOLS = {"success": "✓", "diverged": "×", "empty": "∅"}
@@ -21,7 +22,13 @@ EXIT_CODES = {"success": 0, "diverged": 3, "empty": 4}
 
 StepLog = list  # rows (dicts) of one run, as the tracker makes them
 
-ONE_BOX_REASON = "final mode not certified or final pose box wider than the success width"
+# why a run that reached its last step is not a success (end_of_run)
+BOTH_MODES = "both assembly modes remain consistent with the data and the bounds"
+NOT_CERTIFIED = "final mode not certified"
+TOO_WIDE = "final pose box wider than the success width"
+ONE_BOX_REASON = f"{NOT_CERTIFIED} or {TOO_WIDE}"
+LAST_STEP_REASONS = (BOTH_MODES, NOT_CERTIFIED, TOO_WIDE)
+"""Every reason :func:`end_of_run` gives starts with one of these."""
 
 
 def end_of_run(out: "RunOutcome", step: int, time: float, mode: int, width: float, success_width: float,
@@ -46,10 +53,10 @@ def end_of_run(out: "RunOutcome", step: int, time: float, mode: int, width: floa
 def last_step_reason(run_mode: int, modes: set) -> str:
     """Why a union that reached the last step is not a success."""
     if 1 in modes and -1 in modes:
-        return "both assembly modes remain consistent with the data and the bounds"
+        return BOTH_MODES
     if run_mode == 0:
-        return "final mode not certified"
-    return "final pose box wider than the success width"
+        return NOT_CERTIFIED
+    return TOO_WIDE
 
 
 @dataclass
