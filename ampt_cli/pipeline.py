@@ -24,6 +24,7 @@ from ampt_cli.io import Recording, log_stem, read_recording
 from ampt_cli.joints import DomainSource, encoder_error_for, torque_bound
 from ampt_cli.robots import make_robot
 from ampt_cli.tracker import RunOutcome, RunSpec, TrackOptions, track_batch
+from ampt_cli.tracker.verdict import BOTH_MODES
 
 __all__ = ["TrackResult", "prepare_run", "track_log", "summary_of", "joint_accel_torque_percent", "need_log_file"]
 
@@ -178,8 +179,7 @@ def summary_of(outcome: RunOutcome, cfg: Config, robot, rec: Recording, seconds:
         }
     )
     joints = getattr(rec, "q", None)  # a stream's recording keeps no joint history: no limit there
-    if joints is not None and d.get("verdict") == "diverged" and str(d.get("reason", "")).startswith(
-            "both assembly modes remain"):
+    if joints is not None and d.get("verdict") == "diverged" and str(d.get("reason", "")).startswith(BOTH_MODES):
         from ampt_cli.tracker.limit import tracker_limit
 
         # undecidable or missed: a hint, never a verdict
@@ -226,7 +226,7 @@ def track_log(
     the robot's compiled kernel when it has one; ``numpy``: the reference).
     With ``plot``, the figures are written as ``plot_format`` (png, pdf,
     svg) at ``dpi``.  The compiled kernels are made ready before the
-    tracking starts (``tracker.compiled.load_kernels``), timed apart;
+    tracking starts (``tracker.warmup.load_kernels``), timed apart;
     ``on_compile`` is told when that is a compile (``cli/jit_notice.py``).
     """
     from ampt_cli.report import StepWriter, finish_reports
@@ -263,7 +263,7 @@ def track_log(
             folder = claim(out_dir, "track")  # the previous run's files go when this one is written
             steps_path = out_dir / f"steps.{fmt}"
             boxes_path = out_dir / f"union.{fmt}"
-            from ampt_cli.tracker.union_run import pose_names
+            from ampt_cli.robots.base import pose_names
 
             writer = stack.enter_context(StepWriter(steps_path, fmt, boxes_path=boxes_path,
                                                     pose_names=pose_names(robot)))
@@ -274,7 +274,7 @@ def track_log(
             from ampt_cli.tracker.run import _compiled_hooks
 
             if _compiled_hooks(robot, options) is not None:
-                from ampt_cli.tracker.compiled import load_kernels
+                from ampt_cli.tracker.warmup import load_kernels
 
                 kernels = load_kernels(robot, options, notice=on_compile)
         t0 = time.perf_counter()

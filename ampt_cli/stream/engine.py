@@ -125,7 +125,7 @@ class OnlineTracker:
         self.max_gap = int(getattr(cfg.sampling, "max_gap", 1))
         self.max_speed = float(getattr(cfg.log, "max_joint_speed", np.inf))
         self.gaps: list[tuple[int, int]] = []  # (global sample index, samples missing before it)
-        from ampt_cli.tracker.union_run import pose_names
+        from ampt_cli.robots.base import pose_names
 
         self._names = pose_names(self.robot)
         self._n_changes = 0  # mode changes already announced on a record
@@ -169,7 +169,7 @@ class OnlineTracker:
     @property
     def finished(self) -> bool:
         """The run has its verdict (it stopped, or :meth:`close` was called)."""
-        return self._closed or bool(self._status[0] != 0)
+        return self._closed or (self._batch is not None and not self._batch.running)
 
     def push(self, t: float, q: Sequence[float], tau: Sequence[float], read_at: float | None = None) -> list[dict]:
         """Add one sample (time s, joint angles rad, torques N·m); returns the rows of the steps it completed.

@@ -5,14 +5,15 @@ A robot opts in by offering ``compiled_hooks``: a module of numba functions
 sizes (``HOOK_NPOSE``, ``HOOK_NIN``, ``HOOK_NPRE``, ``HOOK_NPC``, ``HOOK_NST``,
 ``DOMAIN_FIELDS``): ``tracker/generic_hooks.build_hooks`` makes them from the
 robot's equations (``robots/generic.EquationsRobot.compiled_hooks``).  The template's
-functions are copied with their ``robot_*`` globals bound to those hooks and
-compiled with numba's disk cache, under a name per robot
-(``_run__fivebar``): numba caches neither closures nor functions passed as
-arguments (their key changes with every process), but it caches a function
-whose globals are plain module-level objects.  numba stamps a cache entry
-with the template file only, so a digest of the template, the hooks module
-and ``interval/jit.py`` is kept beside the cache and stale entries are
-flushed when it changes.
+functions are copied with their ``robot_*`` globals bound to those hooks
+(``interval/rebind.py``) and compiled with numba's disk cache, under a name
+per robot (``_run__fivebar``): numba caches neither closures nor functions
+passed as arguments (their key changes with every process), but it caches a
+function whose globals are plain module-level objects.  numba stamps a cache
+entry with the template file only, so a digest of the template, this file,
+``tracker/status.py`` (the codes the template reads as constants),
+``interval/rebind.py`` and the hooks' sources is kept beside the cache and
+stale entries are flushed when it changes.
 
 :func:`track_compiled` runs a batch in chunks of steps, one kernel call per
 chunk, and turns the records into the outcomes and rows that the reference
@@ -23,20 +24,27 @@ makes, to the float.
 from __future__ import annotations
 
 import math
-import time
 import types
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ampt_cli.tracker.jit_cache import without_scipy
 from ampt_cli.interval import Interval
+from ampt_cli.interval import rebind as rebind_module
+from ampt_cli.interval.rebind import rebind_all
+from ampt_cli.robots.base import pose_names, pose_scale
+from ampt_cli.tracker import status as status_codes
 from ampt_cli.tracker import union_kernel as K
-from ampt_cli.tracker.union import CAUSES, Boxes
+from ampt_cli.tracker.jit_cache import flush_stale
+from ampt_cli.tracker.start import platform_bounds, start_boxes
+from ampt_cli.tracker.status import (RUNNING, STOP_ACCEL_EMPTY, STOP_LAST, STOP_NO_CELL, STOP_OUTSIDE, STOP_REFUTED,
+                                     STOP_UNPROVED, STOP_WIDE)
+from ampt_cli.tracker.union import CAUSES, Boxes, verdict_width, weights
+from ampt_cli.tracker.union_run import _branches
+from ampt_cli.tracker.verdict import end_of_run
 
-__all__ = ["compiled_kernels", "track_compiled", "CompiledRuns", "warm_up", "load_kernels", "KernelLoad",
-           "PARALLEL_MIN_RUNS"]
+__all__ = ["compiled_kernels", "track_compiled", "CompiledRuns", "warm_up", "PARALLEL_MIN_RUNS"]
 
 PARALLEL_MIN_RUNS: int | None = 16  # batches at least this large use the parallel kernel (None: never)
 REFINE = 1  # enclose_flow's default refine passes
@@ -80,15 +88,9 @@ def compiled_kernels(hooks: types.ModuleType) -> dict:
     # into both _run and initial_boxes they took longer to compile (18.4 s against 15.0 s for the
     # five-bar's driver).  _run and track_chunk_serial take more than 30 arguments, which CPython passes
     # as *args and numba cannot inline (the parallel entry calls the same _run).
-    built = {}
-    for name in (*K.TEMPLATE, "track_entry"):
-        f0 = track_entry if name == "track_entry" else getattr(K, name)
-        f = types.FunctionType(f0.__code__, g, name, f0.__defaults__, f0.__closure__)
-        f.__qualname__ = f"{name}__{suffix}"
-        f.__module__ = f0.__module__
-        d = njit(cache=True, error_model="numpy", parallel=name == "track_chunk_parallel",
-                 inline="always" if name in _INLINE else "never")(f)
-        g[name] = built[name] = d
+    built = rebind_all({**{name: getattr(K, name) for name in K.TEMPLATE}, "track_entry": track_entry}, g, suffix,
+                       lambda name, f: njit(cache=True, error_model="numpy", parallel=name == "track_chunk_parallel",
+                                            inline="always" if name in _INLINE else "never")(f))
     _flush_stale(built, hooks)
     _BUILT[key] = built
     return built
@@ -150,9 +152,8 @@ def _initial(kern, q0, x0, v0, bpar, dyn, bpcells, eps_w, options, pose, one_box
 
 def _flush_stale(built: dict, hooks) -> None:
     from ampt_cli.interval import jit as jit_module
-    from ampt_cli.tracker.jit_cache import flush_stale
 
-    parts = [Path(K.__file__), Path(__file__),
+    parts = [Path(K.__file__), Path(status_codes.__file__), Path(__file__), Path(rebind_module.__file__),
              *getattr(hooks, "SOURCES", (Path(hooks.__file__), Path(jit_module.__file__)))]
     first = next(iter(built.values()))
     # one marker per robot: the specialisations of two robots have different sources
@@ -192,7 +193,6 @@ class CompiledRuns:
         from numba import get_num_threads
 
         from ampt_cli.interval.jit import rounds_to_nearest
-        from ampt_cli.tracker.run import start_boxes
 
         self.hooks = robot.compiled_hooks
         self.kern = compiled_kernels(self.hooks)
@@ -221,17 +221,12 @@ class CompiledRuns:
         self.pose = np.array(options.pose_split, dtype=np.int64)
         if self.pose.shape != (n,) or np.any(self.pose < 1):
             raise ValueError(f"pose_split needs {n} positive counts")
-        from ampt_cli.tracker.union import weights
-        from ampt_cli.tracker.union_run import pose_names, pose_scale
-
         self.pscale = np.ascontiguousarray(pose_scale(robot))
         self.wgt = np.ascontiguousarray(weights(n, float(rules.split_horizon), self.pscale))
         self.names = pose_names(robot)
         q0 = np.stack([np.stack([r.q0.lo, r.q0.hi]) for r in runs])
         x0 = np.stack([np.stack([r.x0.lo, r.x0.hi]) for r in runs])
         v0 = np.stack([np.stack([r.v0.lo, r.v0.hi]) for r in runs])
-        from ampt_cli.tracker.run import platform_bounds
-
         self.eps_w = np.ascontiguousarray(platform_bounds(robot, runs))
         state = (self.sbox, self.smode, self.suniq, self.snear, self.scells, self.sgeo, self.scount)
         if nr:
@@ -251,7 +246,7 @@ class CompiledRuns:
 
     @property
     def running(self) -> bool:
-        return bool(np.any(self.status == 0))
+        return bool(np.any(self.status == RUNNING))
 
     def _buffers(self, kc: int):
         bufs = self._out.get(kc)
@@ -289,9 +284,9 @@ class CompiledRuns:
         else:
             self.kern["track_entry"](*self._none, *args, fast)
         for r in range(self.nr):
-            if before[r] != 0:
+            if before[r] != RUNNING:
                 continue
-            last = int((self.stop_step[r] - 1 if self.status[r] != 0 else min(k0 + kc, int(self.n_steps[r])) - 1) - k0)
+            last = int((self.stop_step[r] - 1 if self.status[r] != RUNNING else min(k0 + kc, int(self.n_steps[r])) - 1) - k0)
             self._post(r, k0, last, times, hrec, irec, rrec, brec, bmode)
 
     def _post(self, r, k0, last, times, hrec, irec, rrec, brec, bmode) -> None:
@@ -306,8 +301,8 @@ class CompiledRuns:
         _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, self.want, self.status, self.stop_code,
                   self.outcomes, self.options, self.need_rows, self.on_steps, self.one_box, self.names,
                   {int(m) for m in self.smode[r, :c]}, self.pscale,
-                  self._verdict_width(r) if self.status[r] != 0 else None)  # read at the last step only
-        if self.status[r] != 0:
+                  self._verdict_width(r) if self.status[r] != RUNNING else None)  # read at the last step only
+        if self.status[r] != RUNNING:
             self.update_branches()
 
     def update_branches(self) -> None:
@@ -316,8 +311,6 @@ class CompiledRuns:
         Computed when a run stops and at the end, not at every step: only the
         last value is reported.
         """
-        from ampt_cli.tracker.union_run import _branches
-
         if self.one_box:
             self._stale.clear()
             return
@@ -335,16 +328,15 @@ class CompiledRuns:
         """The verdict of every run still going when its steps ran out (a stream's end): as the last step's."""
         self.update_branches()
         for r in range(self.nr):
-            if self.status[r] != 0:
+            if self.status[r] != RUNNING:
                 continue
             out = self.outcomes[r]
             if r not in self.last_record:
                 continue  # no step: RunOutcome.finish says so
             step, t, mode, wx = self.last_record[r]
-            self.status[r] = 1
             vw = self._verdict_width(r)
-            _last_step(out, step, t, mode, wx if vw is None else vw, self.options, self.one_box,
-                       {int(m) for m in self.smode[r, : self.scount[r]]})
+            self.status[r] = end_of_run(out, step, t, mode, wx if vw is None else vw, self.options.success_width,
+                                        None if self.one_box else {int(m) for m in self.smode[r, : self.scount[r]]})
 
     def _verdict_width(self, r: int) -> float | None:
         """``union.verdict_width`` of run ``r``'s boxes now; None when every box is in branch 0 (the hull)."""
@@ -352,8 +344,6 @@ class CompiledRuns:
         geo = self.sgeo[r, :c]
         if c == 0 or np.all(geo == 0):
             return None
-        from ampt_cli.tracker.union import verdict_width
-
         n = self.n
         x = Interval._unsafe(self.sbox[r, :c, 0, :n].copy(), self.sbox[r, :c, 1, :n].copy())
         return verdict_width(x, geo, self.pscale)
@@ -390,7 +380,7 @@ def _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, want, status, s
     (``union.verdict_width``), None for the hull of the last record."""
     out = outcomes[r]
     dw = options.diverged_width
-    stopped = status[r] != 0
+    stopped = status[r] != RUNNING
     code = int(stop_code[r]) if stopped else 0
     refs_last = []
     for kk in np.flatnonzero(rrec[r, : last + 1].reshape(last + 1, 9).any(axis=1)):
@@ -428,13 +418,14 @@ def _post_run(r, k0, last, times, hrec, irec, rrec, brec, bmode, want, status, s
     if nrec < last + 1:  # the stop step itself was not recorded
         verdict, why = _unrecorded_stop(code, options, one_box, refs_last)
         out.stop(verdict, step, t, why)
-    elif code == K.STOP_OUTSIDE:
+    elif code == STOP_OUTSIDE:
         out.stop("diverged", step, t, "left the workspace")
-    elif code == K.STOP_WIDE:
+    elif code == STOP_WIDE:
         out.stop("diverged", step, t, f"pose box wider than {dw} m")
-    elif code == K.STOP_LAST:
+    elif code == STOP_LAST:
         wx = float(_widths(hrec[r, last, 0], scale)) if final_width is None else final_width
-        _last_step(out, step, t, int(rec[last, K.R_MODE]), wx, options, one_box, final_modes)
+        status[r] = end_of_run(out, step, t, int(rec[last, K.R_MODE]), wx, options.success_width,
+                               None if one_box else final_modes)
 
 
 def _row_keys(names: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
@@ -516,39 +507,20 @@ def _rows(steps, t, h, w, rec, brec, bmode, names) -> list[dict]:
 
 
 def _unrecorded_stop(code: int, options, one_box: bool, refs) -> tuple[str, str]:
-    if code == K.STOP_ACCEL_EMPTY:
+    if code == STOP_ACCEL_EMPTY:
         return "empty", "the acceleration enclosure is empty: models and bounds disagree"
-    if code == K.STOP_NO_CELL:
+    if code == STOP_NO_CELL:
         return "empty", "no pose is consistent with the measured joints"
-    if code == K.STOP_UNPROVED:
+    if code == STOP_UNPROVED:
         if one_box:
             return "diverged", f"no enclosure of the step proved in {options.kmax} inflations"
         return "diverged", (f"no enclosure of the step proved in {options.kmax} inflations, "
                             f"even after bisecting the box {options.rules.retry_depth} times")
-    if code == K.STOP_REFUTED:
+    if code == STOP_REFUTED:
         causes = ", ".join(sorted({c for c, _, _ in refs}))
         return "empty", (f"every box was refuted ({causes}): the models and the bounds contradict "
                          "the data (the stated uncertainties are too small)")
     raise AssertionError(f"unexpected stop code {code}")
-
-
-def _last_step(out, step, t, mode, wx, options, one_box, modes: set) -> None:
-    ok = out.last_mode != 0 and mode != 0 and wx <= options.success_width
-    if ok:
-        out.stop("success", step, t, "")
-    elif one_box:
-        out.stop("diverged", step, t, "final mode not certified or final pose box wider than the success width")
-    else:
-        out.stop("diverged", step, t, last_step_reason(mode, modes))
-
-
-def last_step_reason(run_mode: int, modes: set) -> str:
-    """Why a union that reached the last step is not a success."""
-    if 1 in modes and -1 in modes:
-        return "both assembly modes remain consistent with the data and the bounds"
-    if run_mode == 0:
-        return "final mode not certified"
-    return "final pose box wider than the success width"
 
 
 def branch_tables(hooks, robot, options) -> tuple[np.ndarray, np.ndarray]:
@@ -598,8 +570,6 @@ def warm_up(robot, options, parallel: bool = False) -> None:
     q0 = np.zeros((1, 2, m))
     x0 = np.zeros((1, 2, n))
     fast = rounds_to_nearest()
-    from ampt_cli.tracker.union import weights
-
     wgt = weights(n, float(options.rules.split_horizon))
     _initial(kern, q0, x0, x0.copy(), bpar, robot.dyn_array(), bpcells, np.zeros((1, n)), options, pose,
              not options.rules.union, cap, wgt, np.ones(n), state, fast)
@@ -615,52 +585,3 @@ def warm_up(robot, options, parallel: bool = False) -> None:
     kern["track_entry"](*_no_runs(m, n), *args, fast)
     if parallel:
         kern["track_chunk_parallel"](*args, fast, PROBE)
-
-
-@dataclass
-class KernelLoad:
-    """How a robot's kernels were made ready: ``compiled`` (a cache miss) or loaded, in ``seconds``."""
-
-    robot: str
-    compiled: bool
-    seconds: float
-    where: str
-
-
-def _suffix(hooks) -> str:
-    return hooks.__name__.rsplit(".", 1)[-1]
-
-
-def load_kernels(robot, options, parallel: bool = False, notice=None) -> KernelLoad:
-    """:func:`warm_up`, timed, telling ``notice`` first when the kernels are not in numba's cache.
-
-    ``notice`` (or None) has ``start(robot_label, estimate_s)`` and
-    ``stop(robot_label, seconds, where, ok)`` (``cli/jit_notice.py``): a
-    compile takes tens of seconds, once per machine, ampt and numba version,
-    and must not look like a hang.  The cache miss is read from numba's index
-    files (``jit_cache.cached``), before anything is loaded.
-    """
-    from ampt_cli.tracker.jit_cache import cache_folder, cached
-    from ampt_cli.tracker.warmup import COMPILE_ESTIMATE_S, ROBOT_LABELS
-
-    t0 = time.perf_counter()
-    hooks = robot.compiled_hooks
-    kern = compiled_kernels(hooks)
-    entries = [kern["track_entry"], hooks.hook_param_cells]
-    if parallel:
-        entries.append(kern["track_chunk_parallel"])
-    cold = not cached(entries)
-    suffix = _suffix(hooks)
-    label = ROBOT_LABELS.get(suffix, suffix)
-    where = cache_folder(kern["track_entry"])
-    if cold and notice is not None:
-        notice.start(label, COMPILE_ESTIMATE_S.get(suffix, 60))
-    ok = False
-    try:
-        warm_up(robot, options, parallel=parallel)
-        ok = True
-    finally:
-        seconds = time.perf_counter() - t0
-        if cold and notice is not None:
-            notice.stop(label, seconds, where, ok)
-    return KernelLoad(robot=label, compiled=cold, seconds=seconds, where=where)
