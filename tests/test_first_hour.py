@@ -243,7 +243,8 @@ def test_both_modes_remaining_shows_each_mode_and_the_next_step(bounce_summary, 
     assert f"pose box per mode +1: {widths[1]:.2f} mm" in text
     assert f"-1: {widths[-1]:.2f} mm" in text
     assert "largest pose box" not in text  # the hull is no longer the headline
-    assert f"ampt calibrate {bounce_summary['log']}" in text and "lower --tau" in text
+    # the log's path may be wrapped inside its cell (a long checkout path): compare without the spaces
+    assert f"amptcalibrate{bounce_summary['log']}".replace(" ", "") in text.replace(" ", "") and "lower --tau" in text
     # the tracker's own limit (tracker/limit.py) says this close bounce is undecidable, and the hint follows it
     assert bounce_summary["limit"]["kind"] == "undecidable"
     text = _table(bounce_summary, capsys)
