@@ -8,7 +8,7 @@ anything else is a bug and shows a traceback (with ``--debug`` always).
 
 from __future__ import annotations
 
-__all__ = ["AmptError", "ConfigError", "LogError", "InputError", "AmptWarning"]
+__all__ = ["AmptError", "ConfigError", "LogError", "InputError", "RobotPluginError", "AmptWarning"]
 
 
 class AmptError(Exception):
@@ -40,6 +40,14 @@ class InputError(AmptError):
     """Another unusable input: command-line value, expectation file, ..."""
 
     slug = "input"
+
+
+class RobotPluginError(AmptError):
+    """A robot (an ``ampt.robots`` entry point) is unusable: it does not import, lacks a hook, its members
+    have the wrong shapes or its equations disagree with its own loop closure (``robots/registry.py``,
+    ``robots/check.py``).  The line names the plugin and what is wrong."""
+
+    slug = "robot-plugin"
 
 
 class AmptWarning(UserWarning):

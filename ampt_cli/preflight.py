@@ -6,10 +6,11 @@ assemblability check below, and, given a log, the reading of the recording
 and the building of the tracker's inputs (:func:`ampt_cli.pipeline.prepare_run`,
 which calls :func:`check_assemblable`).
 
-Assemblability (five-bar): the two legs must be able to meet somewhere with
-some geometry of ``[robot.geometry]`` (the workspace is not empty), and the
-initial pose box must reach that workspace (``FiveBar.in_workspace``: each
-leg reaches only the annulus |l_i1 - l_i2| <= |P - A_i| <= l_i1 + l_i2).
+Assemblability: the robot's spec may say why no pose can be assembled with
+any geometry of ``[robot.geometry]`` (``workspace_problem``: the five-bar's
+legs must be able to meet somewhere, ``robots/fivebar/spec.py``), and the
+initial pose box must reach the workspace (the model's ``in_workspace``: a
+five-bar leg reaches only the annulus |l_i1 - l_i2| <= |P - A_i| <= l_i1 + l_i2).
 """
 
 from __future__ import annotations
@@ -23,28 +24,6 @@ from ampt_cli.errors import ConfigError
 from ampt_cli.interval import Interval
 
 __all__ = ["check_assemblable", "Preflight", "preflight"]
-
-
-def _fivebar_workspace_problem(geometry: dict[str, tuple[float, float]]) -> str | None:
-    """Why no pose can be assembled with any geometry of the box, or None.
-
-    The legs reach the annuli r_i <= |P - A_i| <= R_i about A1, A2, which are
-    d apart. With the most favourable geometry of the box (largest outer radii,
-    smallest inner radii and either end of d) two such annuli meet iff
-    d_lo <= R1 + R2 and max(r1 - R2, r2 - R1) <= d_hi.
-    """
-    g = geometry
-    outer = [g["l11"][1] + g["l12"][1], g["l21"][1] + g["l22"][1]]
-    inner = [max(0.0, g["l12"][0] - g["l11"][1], g["l11"][0] - g["l12"][1]),
-             max(0.0, g["l22"][0] - g["l21"][1], g["l21"][0] - g["l22"][1])]
-    d_lo, d_hi = g["d"]
-    if d_lo > outer[0] + outer[1]:
-        return (f"the motors are at least {d_lo:g} m apart (d) but the legs reach at most "
-                f"{outer[0]:g} + {outer[1]:g} m (l11 + l12, l21 + l22): the workspace is empty")
-    if max(inner[0] - outer[1], inner[1] - outer[0]) > d_hi:
-        return (f"one leg cannot come closer than {max(inner):g} m to its motor while the other reaches at most "
-                f"{min(outer):g} m from a motor at most {d_hi:g} m away: the workspace is empty")
-    return None
 
 
 def _latest_origin(cfg: Config, *table: str) -> str:
@@ -67,11 +46,12 @@ def check_assemblable(cfg: Config, robot: Any, x_box: Interval, x_label: str | N
         One line naming ``robot.geometry`` or ``initial.pose`` and the file it
         came from.
     """
-    if cfg.robot.kind == "fivebar":
-        problem = _fivebar_workspace_problem(cfg.robot.geometry)
-        if problem is not None:
-            raise ConfigError(f"{_latest_origin(cfg, 'robot', 'geometry')}: robot.geometry: {problem} "
-                              "(expected link lengths and motor distance of an assemblable five-bar)")
+    from ampt_cli.robots.registry import spec
+
+    hook = spec(cfg.robot.kind).workspace_problem  # the robot's own test (robots/<name>/spec.py), if any
+    problem = None if hook is None else hook(cfg.robot.geometry)
+    if problem is not None:
+        raise ConfigError(f"{_latest_origin(cfg, 'robot', 'geometry')}: robot.geometry: {problem}")
     inside = getattr(robot, "in_workspace", None)
     params = getattr(robot, "params", None)
     if inside is None or params is None:

@@ -214,7 +214,7 @@ class Adapter:
         mid = lambda k: 0.5 * (dyn[k][0] + dyn[k][1])  # noqa: E731
         rad = lambda k: 0.5 * (dyn[k][1] - dyn[k][0])  # noqa: E731
         if name == "fivebar":
-            from ampt_cli.robots import fivebar_point as P
+            from ampt_cli.robots.fivebar import point as P
 
             self.P = P
             self.n, self.m = 2, 2
@@ -225,7 +225,7 @@ class Adapter:
             self.fs_rad = np.array([rad("fs1"), rad("fs2")])
             self.off_rad = np.array([rad("off1"), rad("off2")])
         else:
-            from ampt_cli.robots import rpr3_point as P
+            from ampt_cli.robots.rpr3 import point as P
 
             self.P = P
             self.n, self.m = 3, 3

@@ -25,7 +25,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from ampt_cli.robots import fivebar_point as fp  # noqa: E402
+from ampt_cli.robots.fivebar import point as fp  # noqa: E402
 
 XI = np.array([0.09, 0.09, 0.09, 0.09, 0.118, 0.0, 0.0])
 DYN = np.array([1.34e-2, 1.42e-2, 0.524, 0.534, 0.555, 5.19e-2, 5.48e-2])

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 
 XI = np.array([0.09, 0.09, 0.09, 0.09, 0.118, 0.0, 0.0])
 DYN = np.array([1.34e-2, 1.42e-2, 0.524, 0.534, 0.555, 5.19e-2, 5.48e-2])

@@ -26,7 +26,7 @@ from ampt_cli.config import config_for_log
 from ampt_cli.interval import Interval
 from ampt_cli.io import read_recording
 from ampt_cli.pipeline import prepare_run
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 from ampt_cli.robots import make_robot
 from ampt_cli.tracker import TrackOptions, track_batch
 from ampt_cli.tracker.baselines import amax_crude, check_bound, vmax_crude

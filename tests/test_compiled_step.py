@@ -1,7 +1,7 @@
 """The compiled tracker (``tracker/compiled.py`` on ``tracker/generic_hooks.py``) against the numpy reference, per robot.
 
 Both robots' compiled steps are built from the same equations modules as
-their numpy models (``robots/fivebar_equations.py``, ``robots/rpr3_equations.py``):
+their numpy models (``robots/fivebar/equations.py``, ``robots/rpr3/equations.py``):
 
 (a) whole runs, one-box and set tracking: the same rows and summaries, float
     for float, as the numpy reference (``backend="numpy"``);

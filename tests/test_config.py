@@ -15,10 +15,10 @@ from ampt_cli.config import (
     load_config,
     overlay_path_for,
     parse_overrides,
-    symmetric_singular_point,
 )
 from ampt_cli.config.loader import KNOWN_ROBOT_KINDS
 from ampt_cli.errors import ConfigError, InputError
+from ampt_cli.robots.fivebar.spec import symmetric_singular_point
 
 # --------------------------------------------------------------------------- helpers
 

@@ -1,6 +1,6 @@
 """Soundness of the interval five-bar (``robots/fivebar.py``) against the point model.
 
-The reference for every check is ``robots/fivebar_point.py``, written
+The reference for every check is ``robots/fivebar/point.py``, written
 independently in plain float64: for random boxes in the DexTAR workspace
 (poses around (±0.08, 0.04..0.15) m, boxes 0.1-5 mm wide, joints from the
 point inverse kinematics with the working modes (1, -1), ξ boxes inside
@@ -20,10 +20,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ampt_cli.config import load_config, symmetric_singular_point
+from ampt_cli.config import load_config
 from ampt_cli.interval import Interval, width
-from ampt_cli.robots import FiveBar, make_robot
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots import make_robot
+from ampt_cli.robots.fivebar import point as fp
+from ampt_cli.robots.fivebar.model import FiveBar
+from ampt_cli.robots.fivebar.spec import symmetric_singular_point
 
 
 REPO_ROOT = Path(__file__).resolve().parents[1]

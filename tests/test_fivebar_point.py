@@ -1,10 +1,10 @@
-"""Point models of the five-bar (ampt_cli/robots/fivebar_point.py)."""
+"""Point models of the five-bar (ampt_cli/robots/fivebar/point.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 
 NOMINAL = np.array([0.090, 0.090, 0.090, 0.090, 0.118, 0.0, 0.0])
 BOX = np.array([

@@ -69,3 +69,29 @@ def test_module_declares_all(path):
 
 def test_layout_checks_see_modules():
     assert _modules("interval") and _modules("config")
+
+
+_ROBOT_FOLDERS = sorted(p.parent.name for p in (PACKAGE / "robots").glob("*/spec.py"))
+
+
+@pytest.mark.parametrize("path", sorted((PACKAGE / "robots").glob("*.py")), ids=lambda p: p.name)
+def test_generic_robot_modules_import_no_robot(path):
+    """robots/*.py is the machinery: a robot is its folder, found through the registry (docs/architecture.md)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    bad = [n for n in _imports(tree, path) if any(n.startswith(f"ampt_cli.robots.{r}") for r in _ROBOT_FOLDERS)]
+    assert not bad, f"{path.relative_to(PACKAGE.parent)} imports {bad}"
+
+
+def test_every_robot_is_one_folder():
+    assert _ROBOT_FOLDERS == ["fivebar", "rpr3"]
+    for name in _ROBOT_FOLDERS:
+        have = {p.name for p in (PACKAGE / "robots" / name).glob("*.py")}
+        assert {"spec.py", "equations.py", "point.py", "model.py"} <= have, name
+
+
+@pytest.mark.parametrize("path", _modules("config") + [PACKAGE / "preflight.py"], ids=lambda p: p.name)
+def test_no_robot_kind_branches_outside_the_robots(path):
+    import re
+
+    text = path.read_text(encoding="utf-8")
+    assert not re.search(r'robot\.kind [!=]= "', text), f"{path.name} branches on a robot kind"

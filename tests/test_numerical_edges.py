@@ -37,7 +37,7 @@ import pytest
 
 from kinematic_logs import TS, WORKING, XI, smooth, write_log
 from ampt_cli.pipeline import track_log
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 
 CONFIG = Path(__file__).resolve().parent.parent / "configs" / "dextar.toml"
 SUCCESS_WIDTH = 0.005  # configs/dextar.toml [tracker] success_width (m)

@@ -19,8 +19,8 @@ import pytest
 from ampt_cli.config import load_config
 from ampt_cli.interval import Interval
 from ampt_cli.robots import RobotModel, make_robot
-from ampt_cli.robots import fivebar_point as fp
-from ampt_cli.robots import rpr3
+from ampt_cli.robots.fivebar import point as fp
+from ampt_cli.robots.rpr3 import model as rpr3
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,8 +1,8 @@
-"""Soundness of the interval 3-RPR (``robots/rpr3_equations.py`` via ``robots/rpr3.py``) against references.
+"""Soundness of the interval 3-RPR (``robots/rpr3/equations.py`` via ``robots/rpr3.py``) against references.
 
 Three references, none of them the equations under test:
 
-* the independent float64 point model ``robots/rpr3_point.py`` (itself
+* the independent float64 point model ``robots/rpr3/point.py`` (itself
   checked against finite differences in ``tests/test_rpr3_point.py``): for
   random boxes around the shipped configs/3rpr.toml workspace (P within a few
   cm of the Type 2 crossing point (0, -0.03) m, φ within ±0.3 rad of -45°;
@@ -14,7 +14,7 @@ Three references, none of them the equations under test:
   ``hc4_lce`` keeps every consistent point (poses from the inverse and the
   forward kinematics) and never empties a box that holds one;
   ``assembly_mode`` agrees with sign(det A) wherever it answers ±1;
-* the compiled backend (``bind(rpr3_equations, "numba")``, the functions
+* the compiled backend (``bind(rpr3.equations, "numba")``, the functions
   ``tracker/generic_hooks.py`` calls) gives the numpy backend's bounds bit
   for bit, with ``fast = rounds_to_nearest()`` and with ``fast = False``, as
   ``interval/jit.py`` claims when numpy's sin / cos are the C library's
@@ -51,9 +51,9 @@ from hypothesis import strategies as st
 from ampt_cli.config import load_config
 from ampt_cli.interval import Interval, width
 from ampt_cli.robots import make_robot
-from ampt_cli.robots import rpr3_equations as eqs
-from ampt_cli.robots import rpr3_point as rp
-from ampt_cli.robots.rpr3 import RPR3
+from ampt_cli.robots.rpr3 import equations as eqs
+from ampt_cli.robots.rpr3 import point as rp
+from ampt_cli.robots.rpr3.model import RPR3
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 CONFIG = REPO_ROOT / "configs" / "3rpr.toml"
@@ -565,7 +565,7 @@ def _refresh_stale_cache(ns) -> None:
     """Recompile the bound functions when a file they inline changed since they were cached.
 
     numba's disk cache checks only the file of each cached function
-    (rpr3_equations.py); the code of ``interval/jit_ops.py`` (inlined) and of
+    (robots/rpr3/equations.py); the code of ``interval/jit_ops.py`` (inlined) and of
     ``interval/jit.py`` (linked in) is not checked, so without this the tests
     below could compare the numpy backend with stale compiled code.
     """
@@ -1070,7 +1070,7 @@ def test_property_ddm_acc(robot, nb, case):
 
 # -- the checks can fail: broken copies of the equations ------------------------------------------
 MUTANTS = {
-    # name: (text in rpr3_equations.py, its broken replacement, the check that must catch it)
+    # name: (text in robots/rpr3/equations.py, its broken replacement, the check that must catch it)
     "A: sign of the third column": ("t = sub(mul(py, rbx, f), mul(px, rby, f), f)",
                                     "t = sub(mul(px, rby, f), mul(py, rbx, f), f)", "kinematics"),
     "joint terms: ρ1 without δ1": ("r0 = add(q[0], xi[12], f)", "r0 = q[0]", "kinematics"),
@@ -1080,10 +1080,9 @@ MUTANTS = {
     "b: φ̇² term dropped": ("t = sub(t, mul(sqr(v[2], f), wrb, f), f)", "t = t", "kinematics"),
     "sensitivity: ∂f/∂b_y sign": ("gby = scale(sub(mul(wy, c, f), mul(wx, s, f), f), 2.0, f)",
                                  "gby = scale(sub(mul(wx, s, f), mul(wy, c, f), f), 2.0, f)", "kinematics"),
-    "ddm: I_zz replaced by m": ("_acc(rows, g0, g1, g2, eps[2], dyn[1], 2, f)",
-                                "_acc(rows, g0, g1, g2, eps[2], dyn[0], 2, f)", "ddm"),
-    "ddm: friction sign flipped": ("w = sub(w, mul(dyn[5 + i], sign(qd[i]), f), f)",
-                                   "w = add(w, mul(dyn[5 + i], sign(qd[i]), f), f)", "ddm"),
+    "ddm: I_zz replaced by m": ("return dyn[0], dyn[0], dyn[1]", "return dyn[0], dyn[0], dyn[0]", "ddm"),
+    "ddm: friction sign flipped": ("w = sub(w, mul(joint_friction(dyn)[i], sign(qd[i]), f), f)",
+                                   "w = add(w, mul(joint_friction(dyn)[i], sign(qd[i]), f), f)", "ddm"),
     "ddm: platform bound dropped": ("t = add(neg(t), e, f)", "t = neg(t)", "ddm"),
     "hc4: x update with + (Rb)_x": ("X = intersect(X, add(sub(wx, rbx, f), xi[2 * i], f))",
                                     "X = intersect(X, add(add(wx, rbx, f), xi[2 * i], f))", "hc4"),

@@ -1,4 +1,4 @@
-"""Point models of the planar 3-RPR (ampt_cli/robots/rpr3_point.py)."""
+"""Point models of the planar 3-RPR (ampt_cli/robots/rpr3/point.py)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ampt_cli.robots import rpr3_point as rp
+from ampt_cli.robots.rpr3 import point as rp
 
 ROOT = Path(__file__).resolve().parents[1]
 NOMINAL = rp.zwc_nominal_xi()

@@ -14,7 +14,7 @@ import pytest
 from scipy.optimize import lsq_linear
 
 from ampt_cli.errors import ConfigError, InputError
-from ampt_cli.robots import rpr3_point as rp
+from ampt_cli.robots.rpr3 import point as rp
 from ampt_cli.simulate import simulate
 from ampt_cli.simulate import rpr3_dynamics as dy
 from ampt_cli.simulate.rpr3_recording import TRUTH_COLUMNS

@@ -15,8 +15,8 @@ from scipy.optimize import lsq_linear
 from typer.testing import CliRunner
 
 from ampt_cli.errors import ConfigError, InputError
-from ampt_cli.robots import fivebar_point as fp
-from ampt_cli.robots.fivebar_point import XI_NAMES
+from ampt_cli.robots.fivebar import point as fp
+from ampt_cli.robots.fivebar.point import XI_NAMES
 from ampt_cli.simulate import KINDS, grid_cases, simulate, simulator_settings
 from ampt_cli.simulate import dynamics as dy
 from ampt_cli.simulate import grid as grid_mod

@@ -12,10 +12,8 @@ from ampt_cli.config.derived import (
     ConfigCheck,
     check_config,
     derived_quantities,
-    symmetric_singular_point,
 )
 from ampt_cli.config.loader import (
-    KNOWN_ROBOT_KINDS,
     config_for_log,
     jsonable,
     load_config,
@@ -53,5 +51,12 @@ __all__ = [
     "load_config",
     "overlay_path_for",
     "parse_overrides",
-    "symmetric_singular_point",
 ]
+
+
+def __getattr__(name: str):
+    if name == "KNOWN_ROBOT_KINDS":  # the registered robots (robots/registry.py), read when asked for
+        from ampt_cli.config.loader import __getattr__ as loader_attr
+
+        return loader_attr(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

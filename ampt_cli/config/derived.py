@@ -7,7 +7,6 @@ tracker computes its own rigorous bounds.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,7 +22,6 @@ __all__ = [
     "derived_labels",
     "derived_quantities",
     "derived_units",
-    "symmetric_singular_point",
     "ConfigCheck",
     "check_config",
 ]
@@ -58,43 +56,14 @@ def _mid(b: Bounds) -> float:
     return 0.5 * (b[0] + b[1])
 
 
-def symmetric_singular_point(l1: float, l2: float, d: float) -> tuple[float, float] | None:
-    """Type 2 singular point of a symmetric five-bar on its symmetry axis.
-
-    With both legs equal (proximal length ``l1``, distal length ``l2``) and
-    motors at A1 = (−d/2, 0), A2 = (d/2, 0), the pose (0, y_s) is singular
-    (det A = 0) when the two distal links are horizontal and collinear:
-    elbow 1 is then at (−l2, y_s) and must lie at distance ``l1`` from A1,
-
-        y_s = sqrt(l1² − (l2 − d/2)²).
-
-    For DexTAR's nominal values (l1 = l2 = 0.090 m, d = 0.118 m) this gives
-    y_s = 0.08449 m (the paper, Section IV, quotes 0.0844).
-
-    Parameters
-    ----------
-    l1, l2, d : float
-        Proximal length, distal length, base width (m).
-
-    Returns
-    -------
-    (0.0, y_s) or None
-        ``None`` when the elbow cannot reach that height (l1 < |l2 − d/2|).
-    """
-    h2 = l1 * l1 - (l2 - d / 2) ** 2
-    if h2 < 0:
-        return None
-    return 0.0, math.sqrt(h2)
-
-
 def _singular_point(cfg: Config) -> list[float] | None:
-    if cfg.robot.kind != "fivebar":
+    """The robot's Type 2 point worth showing (its spec's ``singular_point`` of the nominal values), or None."""
+    from ampt_cli.robots.registry import spec
+
+    hook = spec(cfg.robot.kind).singular_point
+    if hook is None:
         return None
-    n = {k: _mid(v) for k, v in cfg.robot.nominal.items()}
-    if (n["l11"], n["l12"]) != (n["l21"], n["l22"]):
-        return None  # the closed form needs the nominal legs to be equal
-    point = symmetric_singular_point(n["l11"], n["l12"], n["d"])
-    return None if point is None else list(point)
+    return hook({k: _mid(v) for k, v in cfg.robot.nominal.items()})
 
 
 PRISMATIC_UNITS = {**DERIVED_UNITS, "eps_q": "m", "eps_qd": "m/s", "eps_qdd": "m/s^2", "eps_tau": "N",
@@ -120,21 +89,21 @@ def derived_quantities(cfg: Config) -> dict[str, Any]:
         ``eps_tau`` (N·m): torque_percent / 100 · τmax;
         ``zz_eps_qdd_percent``: ZZi · εq̈ in % of τmax, one per joint — the
         share of the torque bound eaten by the acceleration uncertainty;
-        ``singular_point`` (m): the nominal Type 2 point on the symmetry
-        axis (five-bar), or ``None``.
+        ``singular_point`` (m): a nominal Type 2 point (the robot spec's
+        ``singular_point``: the five-bar's on its symmetry axis), or ``None``.
         Plain floats (midpoints of the enclosures), units in
         :data:`DERIVED_UNITS`.
     """
     ts = _mid(cfg.sampling.period)
     tau_max = _mid(cfg.robot.tau_max)
-    from ampt_cli.config.loader import ROBOT_LAYOUTS
+    from ampt_cli.config.loader import robot_layout
 
     if cfg.encoder.counts_per_m:
         eps_q = 1.0 / cfg.encoder.counts_per_m
     else:
         eps_q = _mid(TWO_PI) / cfg.encoder.counts_per_rev
     eps_qdd = 4.0 * eps_q / ts**2
-    inertias = ROBOT_LAYOUTS[cfg.robot.kind].joint_inertias
+    inertias = robot_layout(cfg.robot.kind).joint_inertias
     return {
         "eps_q": eps_q,
         "eps_qd": eps_q / ts,

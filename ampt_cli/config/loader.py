@@ -33,6 +33,7 @@ from ampt_cli.errors import AmptWarning, ConfigError, InputError
 __all__ = [
     "KNOWN_ROBOT_KINDS",
     "ROBOT_LAYOUTS",
+    "robot_layout",
     "OVERRIDES_LABEL",
     "LABELS_KEY",
     "dotted_to_nested",
@@ -46,36 +47,56 @@ __all__ = [
     "jsonable",
 ]
 
-# Parameter names per robot kind.  Kept here until the robots registry can
-# provide them; the validator only sees a RobotLayout.
-ROBOT_LAYOUTS: dict[str, RobotLayout] = {
-    "fivebar": RobotLayout(
-        geometry=("l11", "l21", "l12", "l22", "d", "delta1", "delta2"),
-        dynamics=("zz1", "zz2", "mp", "fs1", "fs2", "off1", "off2"),
-        legs=2,
-        pose_dim=2,
-        positive_geometry=("l11", "l21", "l12", "l22", "d"),
-        positive_dynamics=("zz1", "zz2", "mp"),
-        nonnegative_dynamics=("fs1", "fs2"),
-        offset_geometry=("delta1", "delta2"),
-        joint_inertias=("zz1", "zz2"),
-    ),
-    "3rpr": RobotLayout(
-        geometry=("a1x", "a1y", "a2x", "a2y", "a3x", "a3y", "b1x", "b1y", "b2x", "b2y", "b3x", "b3y",
-                  "delta1", "delta2", "delta3"),
-        dynamics=("m", "izz", "ma1", "ma2", "ma3", "fs1", "fs2", "fs3", "off1", "off2", "off3"),
-        legs=3,
-        pose_dim=3,
-        positive_dynamics=("m", "izz"),
-        nonnegative_dynamics=("ma1", "ma2", "ma3", "fs1", "fs2", "fs3"),
-        offset_geometry=("delta1", "delta2", "delta3"),
-        joint="prismatic",
-        working_modes=False,
-        rotates=True,
-        joint_inertias=("ma1", "ma2", "ma3"),
-    ),
-}
-KNOWN_ROBOT_KINDS: tuple[str, ...] = ("fivebar", "3rpr")
+
+def robot_layout(kind: str) -> RobotLayout:
+    """What validation needs to know about robot ``kind``, from its spec (``robots/<name>/spec.py``).
+
+    ``KeyError`` for a kind no robot registers; a registered robot whose spec
+    does not load raises its :class:`~ampt_cli.errors.RobotPluginError`.
+    """
+    from ampt_cli.robots.registry import spec
+
+    s = spec(kind)
+    return RobotLayout(
+        geometry=s.geometry, dynamics=s.dynamics, legs=s.n_joint, pose_dim=s.n_pose,
+        positive_geometry=s.positive_geometry, positive_dynamics=s.positive_dynamics,
+        nonnegative_dynamics=s.nonnegative_dynamics, offset_geometry=s.offset_geometry, joint=s.joint,
+        working_modes=s.working_modes, rotates=s.rotates, joint_inertias=s.joint_inertias,
+    )
+
+
+class _Layouts(Mapping):
+    """Robot kind -> :class:`RobotLayout`; iterating reads the registered kinds only, a lookup loads one spec."""
+
+    def __getitem__(self, kind: str) -> RobotLayout:
+        from ampt_cli.robots.registry import kinds
+
+        if kind not in kinds():
+            raise KeyError(kind)
+        return robot_layout(kind)
+
+    def __iter__(self):
+        from ampt_cli.robots.registry import kinds
+
+        return iter(kinds())
+
+    def __len__(self) -> int:
+        from ampt_cli.robots.registry import kinds
+
+        return len(kinds())
+
+
+ROBOT_LAYOUTS: Mapping[str, RobotLayout] = _Layouts()
+"""Every registered robot's layout (``robots/registry.py``), loaded when looked up."""
+
+
+def __getattr__(name: str):
+    if name == "KNOWN_ROBOT_KINDS":  # the registered robots' config keys (not read at import: start-up time)
+        from ampt_cli.robots.registry import kinds
+
+        return kinds()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 OVERRIDES_LABEL = "command line"
 """Name used in error messages for values given as command-line overrides."""
@@ -332,7 +353,7 @@ def load_config(
         tables,
         origins=origins,
         main_label=main_label,
-        layouts={k: ROBOT_LAYOUTS[k] for k in KNOWN_ROBOT_KINDS},
+        layouts=ROBOT_LAYOUTS,
         source=" + ".join(sources),
         raw_hash=raw_hash(tables),
     )

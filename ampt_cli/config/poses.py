@@ -5,8 +5,9 @@
 arguments are all checked here, so that a box of the wrong size gets the
 same one line wherever it came from: which option or file, how many LO,HI
 pairs the robot needs and the names of its pose coordinates.  A box that
-fits the other built-in robot says so, and names that robot's
-configuration (a 3-RPR log tracked with the DexTAR configuration).
+fits another robot says so, and names that robot's configuration (a 3-RPR
+log tracked with the DexTAR configuration).  The names come from the
+robots' specs (``robots/<name>/spec.py``, through ``robots/registry.py``).
 """
 
 from __future__ import annotations
@@ -17,26 +18,40 @@ from ampt_cli.errors import InputError
 
 __all__ = ["POSE_NAMES", "ROBOT_NAMES", "ROBOT_CONFIGS", "LOG_COLUMNS", "robot_of_columns", "other_robot_hint", "pairs_message", "check_pairs", "robot_fitting"]
 
-POSE_NAMES: dict[str, tuple[str, ...]] = {"fivebar": ("x", "y"), "3rpr": ("x", "y", "phi")}
-"""The pose coordinates of each robot kind, in order (m, m, rad)."""
+def _specs() -> dict:
+    from ampt_cli.robots.registry import specs
 
-ROBOT_NAMES: dict[str, str] = {"fivebar": "five-bar", "3rpr": "3-RPR"}
-ROBOT_CONFIGS: dict[str, str] = {"fivebar": "configs/dextar.toml", "3rpr": "configs/3rpr.toml"}
-"""The shipped configuration of each robot kind."""
+    return specs()
 
-LOG_COLUMNS: dict[str, tuple[str, ...]] = {
-    "fivebar": ("q1", "q2", "tau1", "tau2"),
-    "3rpr": ("rho1", "rho2", "rho3", "f1", "f2", "f3"),
-}
-"""The joint and effort columns of each robot's logs in its shipped configuration (``[log]``)."""
+
+def _spec(kind: str):
+    """The spec of ``kind``, or None when no robot registers it (or it does not load)."""
+    from ampt_cli.errors import RobotPluginError
+    from ampt_cli.robots.registry import spec
+
+    try:
+        return spec(kind)
+    except (KeyError, RobotPluginError):
+        return None
+
+
+def __getattr__(name: str) -> dict:
+    """``POSE_NAMES``, ``ROBOT_NAMES``, ``ROBOT_CONFIGS``, ``LOG_COLUMNS``: by robot kind, from the specs
+    (``robots/<name>/spec.py``), read when asked for (start-up time)."""
+    field = {"POSE_NAMES": "pose_names", "ROBOT_NAMES": "label", "ROBOT_CONFIGS": "config",
+             "LOG_COLUMNS": "log_columns"}.get(name)
+    if field is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return {k: getattr(s, field) for k, s in _specs().items()}
 
 
 def robot_of_columns(names, wanted=()) -> str | None:
     """The robot kind whose shipped ``[log]`` columns are all among ``names`` (and are not ``wanted``)."""
     have = {str(n).strip().casefold() for n in names}
     want = {str(n).strip().casefold() for n in wanted}
-    for kind, cols in LOG_COLUMNS.items():
-        if {c.casefold() for c in cols} <= have and not {c.casefold() for c in cols} <= want:
+    for kind, s in _specs().items():
+        cols = s.log_columns
+        if cols and {c.casefold() for c in cols} <= have and not {c.casefold() for c in cols} <= want:
             return kind
     return None
 
@@ -46,27 +61,29 @@ def other_robot_hint(names, wanted=()) -> str:
     kind = robot_of_columns(names, wanted)
     if kind is None:
         return ""
-    return (f"; the log's columns ({', '.join(LOG_COLUMNS[kind])}) fit another robot, the {ROBOT_NAMES[kind]}: "
-            f"track it with --config {ROBOT_CONFIGS[kind]}")
+    s = _spec(kind)
+    return (f"; the log's columns ({', '.join(s.log_columns)}) fit another robot, the {s.label}: "
+            f"track it with --config {s.config}")
 
 
 def robot_fitting(n: int, kind: str) -> str | None:
     """The other robot kind whose pose has ``n`` coordinates (``None`` if none does)."""
-    return next((k for k, names in POSE_NAMES.items() if k != kind and len(names) == n), None)
+    return next((k for k, s in _specs().items() if k != kind and s.n_pose == n), None)
 
 
 def pairs_message(option: str, kind: str, got: int) -> str:
     """``--x0: expected 3 LO,HI pairs (x, y, phi) for the 3-RPR, got 2`` (and the robot it fits, if any)."""
-    names = POSE_NAMES.get(kind)
-    robot = ROBOT_NAMES.get(kind, kind)
-    if names is None:
+    s = _spec(kind)
+    if s is None:
         return f"{option}: {got} LO,HI pairs do not fit the robot {kind!r}"
+    names, robot = s.pose_names, s.label
     return f"{option}: expected {len(names)} LO,HI pairs ({', '.join(names)}) for the {robot}, got {got}"
 
 
 def check_pairs(pairs: Sequence | None, option: str, kind: str) -> None:
     """Raise :class:`~ampt_cli.errors.InputError` unless ``pairs`` has one LO,HI pair per pose coordinate."""
-    if pairs is None or kind not in POSE_NAMES:
+    s = _spec(kind) if pairs is not None else None
+    if s is None:
         return
-    if len(pairs) != len(POSE_NAMES[kind]):
+    if len(pairs) != s.n_pose:
         raise InputError(pairs_message(option, kind, len(pairs)))

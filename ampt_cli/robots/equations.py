@@ -1,6 +1,6 @@
 """Robot equations written once, bound to a backend: numpy batches or compiled numba code.
 
-A robot's equations module (``robots/rpr3_equations.py``) holds plain Python
+A robot's equations module (``robots/rpr3/equations.py``) holds plain Python
 functions that call the uniform interval API (``interval/ops.py``:
 ``add(a, b, f)``, ``mul``, ``cos``, ...) through module-level names, and lists
 them in ``EQUATIONS``.  :func:`bind` copies every listed function with its
@@ -26,11 +26,31 @@ from __future__ import annotations
 
 import types
 
-__all__ = ["bind"]
+__all__ = ["bind", "robot_suffix"]
 
 _BOUND: dict[tuple[str, str], types.SimpleNamespace] = {}
-_INLINE = frozenset({"pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple"})
+_INLINE = frozenset({"pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple",
+                     "platform_mass", "joint_inertia", "joint_friction", "joint_offset"})
 """The compiled functions inlined into their callers by numba (the others are left to LLVM's inliner)."""
+
+
+def robot_suffix(module: types.ModuleType) -> str:
+    """The name of a robot's compiled functions (``lce__fivebar``): its package, from its equations module's name.
+
+    ``ampt_cli.robots.fivebar.equations`` -> ``fivebar``; a plugin's
+    ``acme.delta.equations`` -> ``acme_delta`` (unique per module, so two
+    robots' cache entries never collide); a flat ``x.rpr3mutant_equations``
+    -> ``rpr3mutant``.
+    """
+    parts = module.__name__.split(".")
+    if parts[-1] == "equations":
+        parts = parts[:-1]
+    else:
+        parts[-1] = parts[-1].removesuffix("_equations")
+        parts = parts[-1:]
+    if parts[:2] == ["ampt_cli", "robots"]:
+        parts = parts[2:]
+    return "_".join(parts)
 
 
 def bind(module: types.ModuleType, backend: str) -> types.SimpleNamespace:
@@ -46,7 +66,7 @@ def bind(module: types.ModuleType, backend: str) -> types.SimpleNamespace:
         raise ValueError(f"unknown backend {backend!r}")
     g = dict(vars(module))
     g.update({name: getattr(api, name) for name in api.__all__})
-    suffix = module.__name__.rsplit(".", 1)[-1].replace("_equations", "")
+    suffix = robot_suffix(module)
     names = [n for n, v in vars(module).items() if isinstance(v, types.FunctionType) and v.__module__ == module.__name__]
     out = {}
     for name in names:

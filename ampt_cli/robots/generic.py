@@ -32,9 +32,15 @@ def _split(a, k: int) -> tuple:
 
 
 class EquationsRobot:
-    """The protocol methods of ``robots.base.RobotModel`` over an equations module ``EQUATIONS_MODULE``."""
+    """The protocol methods of ``robots.base.RobotModel`` over an equations module ``EQUATIONS_MODULE``.
+
+    ``SPEC`` (``robots/spec.RobotSpec``) gives the names and units of the
+    pose, joints and efforts (``pose_names``, ``pose_units``, ``joint_unit``,
+    ``effort_unit``).
+    """
 
     EQUATIONS_MODULE = None  # set by the subclass
+    SPEC = None  # set by the subclass: its robots/<name>/spec.py SPEC
 
     def __init__(self):
         from ampt_cli.robots.equations import bind
@@ -44,6 +50,11 @@ class EquationsRobot:
         self.n_joint = self.EQUATIONS_MODULE.N_JOINT
         self.param_names = self.EQUATIONS_MODULE.PARAM_NAMES
         self._p = len(self.param_names)
+        if self.SPEC is not None:
+            self.pose_names = tuple(self.SPEC.pose_names)
+            self.pose_units = tuple(self.SPEC.pose_units)
+            self.joint_unit = self.SPEC.joint_unit
+            self.effort_unit = self.SPEC.effort_unit
 
     # -- batches <-> tuples --------------------------------------------------------------
     def _args(self, x, q, xi):
@@ -58,6 +69,10 @@ class EquationsRobot:
 
     def _dyn(self):
         return tuple(self.dyn_box[..., i] for i in range(self.dyn_box.shape[-1]))
+
+    def dyn_part(self, accessor) -> Interval:
+        """The dynamic parameters an equations accessor picks (``joint_inertia``, ``platform_mass``, ...), stacked."""
+        return self._vec(accessor(self._dyn()))
 
     # -- interval models ---------------------------------------------------------------------
     def lce(self, x, q, xi) -> Interval:

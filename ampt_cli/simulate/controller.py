@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 from ampt_cli.simulate.settings import SimSettings
 
 __all__ = ["ComputedTorque"]

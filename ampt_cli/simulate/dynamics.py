@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 from ampt_cli.simulate.truth_robot import TrueRobot
 
 __all__ = ["PoseDynamics", "pose_dynamics", "kinetic_energy", "stiff_step", "Integrator"]

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 
 __all__ = ["SIN_SPLIT", "residuals", "model_error"]
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ampt_cli.robots import rpr3_point as rp
+from ampt_cli.robots.rpr3 import point as rp
 from ampt_cli.simulate.rpr3_setup import Rpr3SimSettings
 
 __all__ = ["ComputedForce"]

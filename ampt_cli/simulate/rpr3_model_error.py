@@ -17,13 +17,13 @@ for |r·n|, and for r (bounded least squares in the weighted norm
 |r_x|² + |r_y|² + (r_φ/r_p)², r_p the platform radius).
 
 Reported (maxima over the controller instants), ``d`` = the normalised
-det A of :func:`ampt_cli.robots.rpr3_point.det_A_normalised`:
+det A of :func:`ampt_cli.robots.rpr3.point.det_A_normalised`:
 
 * ``force_percent``: max |e_f,i| / f_max · 100 where |d| > ``split`` (away
   from the Type 2 locus): the smallest ετ (% of f_max) covering the model
   error there;
 * ``uncontrolled_force``: max |r·n| (N) where |d| <= ``split``, n the unit
-  twist of A's smallest singular value (:func:`~ampt_cli.robots.rpr3_point.null_direction`:
+  twist of A's smallest singular value (:func:`~ampt_cli.robots.rpr3.point.null_direction`:
   A n = 0 at the singularity, the motion the actuators cannot resist);
 * ``platform_force``, ``platform_moment``: max |(r_x, r_y)| (N) and
   max |r_φ| (N·m): the platform-side bound (force, moment) that covers the
@@ -45,7 +45,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from ampt_cli.robots import rpr3_point as rp
+from ampt_cli.robots.rpr3 import point as rp
 
 __all__ = ["SPLIT", "residuals", "model_error"]
 

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ampt_cli.robots.rpr3_point import XI_NAMES
+from ampt_cli.robots.rpr3.point import XI_NAMES
 from ampt_cli.simulate.recording import SimResult, check_arguments, output_folder
 from ampt_cli.simulate.rpr3_run import Rpr3SimData, run_simulation
 from ampt_cli.simulate.rpr3_setup import Rpr3Setup, setup_from_config

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ampt_cli.errors import ConfigError
-from ampt_cli.robots import rpr3_point as rp
+from ampt_cli.robots.rpr3 import point as rp
 from ampt_cli.simulate.acquisition import quantize_counts
 from ampt_cli.simulate.rpr3_controller import ComputedForce
 from ampt_cli.simulate.rpr3_dynamics import Integrator, leg_wrench, pose_dynamics

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from ampt_cli.errors import ConfigError
-from ampt_cli.robots.rpr3_point import DYN_NAMES, XI_NAMES
+from ampt_cli.robots.rpr3.point import DYN_NAMES, XI_NAMES
 from ampt_cli.simulate.settings import QUANTIZATIONS, _Checker, _type_name, check_integrator, true_geometry
 
 __all__ = ["Rpr3SimSettings", "Rpr3Setup", "rpr3_settings", "setup_from_tables", "setup_from_config",

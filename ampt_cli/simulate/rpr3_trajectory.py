@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ampt_cli.errors import InputError
-from ampt_cli.robots import rpr3_point as rp
+from ampt_cli.robots.rpr3 import point as rp
 from ampt_cli.simulate.rpr3_setup import Rpr3SimSettings
 from ampt_cli.simulate.settings import KINDS
 from ampt_cli.simulate.trajectory import Path, Phase, Profile

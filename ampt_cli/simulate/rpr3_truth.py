@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ampt_cli.errors import ConfigError
-from ampt_cli.robots.rpr3_point import DYN_NAMES, XI_NAMES
+from ampt_cli.robots.rpr3.point import DYN_NAMES, XI_NAMES
 from ampt_cli.simulate.rpr3_setup import Rpr3Setup
 
 __all__ = ["Rpr3TrueRobot", "draw_true_robot", "draw_geometry"]

@@ -15,7 +15,7 @@ import numpy as np
 
 from ampt_cli.config.schema import Config
 from ampt_cli.errors import ConfigError
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 from ampt_cli.simulate.acquisition import count_size, quantize
 from ampt_cli.simulate.controller import ComputedTorque
 from ampt_cli.simulate.dynamics import Integrator, pose_dynamics

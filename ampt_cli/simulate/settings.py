@@ -16,7 +16,7 @@ from decimal import Decimal
 from typing import Any
 
 from ampt_cli.errors import ConfigError
-from ampt_cli.robots.fivebar_point import XI_NAMES
+from ampt_cli.robots.fivebar.point import XI_NAMES
 
 __all__ = ["KINDS", "FORMATS", "QUANTIZATIONS", "SimSettings", "simulator_settings"]
 

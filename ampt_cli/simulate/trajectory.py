@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ampt_cli.errors import InputError
-from ampt_cli.robots import fivebar_point as fp
+from ampt_cli.robots.fivebar import point as fp
 from ampt_cli.simulate.settings import KINDS, SimSettings
 
 __all__ = ["Phase", "Profile", "Path", "Trajectory", "snap_to_locus", "clearances", "build_trajectory"]

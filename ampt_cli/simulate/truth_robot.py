@@ -21,7 +21,7 @@ import numpy as np
 
 from ampt_cli.config.schema import Config
 from ampt_cli.errors import ConfigError
-from ampt_cli.robots.fivebar_point import DYN_NAMES, XI_NAMES
+from ampt_cli.robots.fivebar.point import DYN_NAMES, XI_NAMES
 from ampt_cli.simulate.settings import SimSettings
 
 __all__ = ["TrueRobot", "mid", "nominal_xi", "identified_dyn", "geometry_box", "draw_true_robot"]

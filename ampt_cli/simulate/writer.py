@@ -34,7 +34,7 @@ import pyarrow.parquet as pq
 
 from ampt_cli.config.schema import Config
 from ampt_cli.report.atomic import new_file_mode
-from ampt_cli.robots.fivebar_point import XI_NAMES
+from ampt_cli.robots.fivebar.point import XI_NAMES
 from ampt_cli.simulate.settings import FORMATS
 
 __all__ = [

@@ -565,7 +565,7 @@ def build_hooks(equations):
     from ampt_cli.interval import jit as J
     from ampt_cli.interval import jit_ops
     from ampt_cli.robots import equations as equations_binder
-    from ampt_cli.robots.equations import bind
+    from ampt_cli.robots.equations import bind, robot_suffix
 
     key = equations.__name__
     if key in _BUILT:
@@ -580,7 +580,7 @@ def build_hooks(equations):
              j_add=J.add, j_sub=J.sub, j_mul=J.mul, j_mul_point=J.mul_point, j_mul_rev=J.mul_rev,
              j_intersect=J.intersect, j_mid=J.mid, j_inflate=J.inflate, j_interior=J.interior, j_sqr=J.sqr,
              j_up=J.up, j_point_inverse2=J.point_inverse2)
-    suffix = key.rsplit(".", 1)[-1].replace("_equations", "")
+    suffix = robot_suffix(equations)
     out = {}
     for name in TEMPLATE:
         f0 = globals()[name]

@@ -33,15 +33,12 @@ from __future__ import annotations
 add = sub = mul = div = sqr = sqrt = scale = neg = cos = sin = sign = None
 intersect = hull = sqr_rev = mul_rev = point = make = possibly_zero = None
 
-PARAM_NAMES = ("a1x", "a1y", "a2x", "a2y", "a3x", "a3y", "b1x", "b1y", "b2x", "b2y", "b3x", "b3y",
-               "delta1", "delta2", "delta3")
-DYN_NAMES = ("m", "izz", "ma1", "ma2", "ma3", "fs1", "fs2", "fs3", "off1", "off2", "off3")
-N_POSE = 3
-N_JOINT = 3
+from ampt_cli.robots.rpr3.spec import DYN_NAMES, N_JOINT, N_POSE, PARAM_NAMES  # noqa: E402,F401 - the layout
 EQUATIONS = (
     "joints", "pose_terms", "rotated", "leg", "lce", "jac_x_rows", "b_diag", "jac_q_dot", "b_times",
     "lce_sensitivity", "fkm2_rhs", "ddm_acc", "ddm_acc_with", "hc4", "near_type1", "b_singular", "in_workspace",
     "pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple",
+    "platform_mass", "joint_inertia", "joint_friction", "joint_offset",
 )
 """The functions a backend binds (helpers included), in dependency order."""
 
@@ -172,6 +169,27 @@ def _b_leg(x, v, qd, xi, i, f):
     return scale(t, -2.0, f)
 
 
+# -- the dynamic layout (DYN_NAMES): the only functions that index ``dyn`` ---------------------------
+def platform_mass(dyn):
+    """The platform's mass matrix diag(m, m, izz), per pose coordinate (kg, kg, kg·m²)."""
+    return dyn[0], dyn[0], dyn[1]
+
+
+def joint_inertia(dyn):
+    """The actuators' moving masses ma_i (kg)."""
+    return dyn[2], dyn[3], dyn[4]
+
+
+def joint_friction(dyn):
+    """The dry frictions fs_i (N)."""
+    return dyn[5], dyn[6], dyn[7]
+
+
+def joint_offset(dyn):
+    """The force offsets off_i (N)."""
+    return dyn[8], dyn[9], dyn[10]
+
+
 def ddm_acc(x, q, qd, qdd, tau, xi, dyn, eps, f):
     """ẍ from the direct dynamic model, ``M ẍ = Jinvᵀ (τ − ma q̈ − fs sign q̇ − off) ± εw``.
 
@@ -188,15 +206,16 @@ def ddm_acc_with(rows, bd, qd, qdd, tau, dyn, eps, f):
     g0 = div(_effort(qd, qdd, tau, dyn, 0, f), bd[0], f)
     g1 = div(_effort(qd, qdd, tau, dyn, 1, f), bd[1], f)
     g2 = div(_effort(qd, qdd, tau, dyn, 2, f), bd[2], f)
-    return (_acc(rows, g0, g1, g2, eps[0], dyn[0], 0, f), _acc(rows, g0, g1, g2, eps[1], dyn[0], 1, f),
-            _acc(rows, g0, g1, g2, eps[2], dyn[1], 2, f))
+    mass = platform_mass(dyn)
+    return (_acc(rows, g0, g1, g2, eps[0], mass[0], 0, f), _acc(rows, g0, g1, g2, eps[1], mass[1], 1, f),
+            _acc(rows, g0, g1, g2, eps[2], mass[2], 2, f))
 
 
 def _effort(qd, qdd, tau, dyn, i, f):
     """τ_i − ma_i q̈_i − fs_i sign(q̇_i) − off_i."""
-    w = sub(tau[i], mul(dyn[2 + i], qdd[i], f), f)
-    w = sub(w, mul(dyn[5 + i], sign(qd[i]), f), f)
-    return sub(w, dyn[8 + i], f)
+    w = sub(tau[i], mul(joint_inertia(dyn)[i], qdd[i], f), f)
+    w = sub(w, mul(joint_friction(dyn)[i], sign(qd[i]), f), f)
+    return sub(w, joint_offset(dyn)[i], f)
 
 
 def _acc(rows, g0, g1, g2, e, mass, j, f):

@@ -8,7 +8,7 @@ ui = x + si d/2 - l_i1 cos θi and vi = y - l_i1 sin θi (eq. 36):
     fi = ui² + vi² - l_i2²
 
 The interval models (loop closure, A, B, FKM2, DDM-acc, HC4, ...) are the
-equations of ``robots/fivebar_equations.py``: on batches of intervals through
+equations of ``robots/fivebar/equations.py``: on batches of intervals through
 ``robots/generic.EquationsRobot`` (the numpy reference), compiled into the
 robot-agnostic step of ``tracker/generic_hooks.py`` (the production path), one
 source for both.  This module adds what only the five-bar has: ∂f/∂ξ, the
@@ -21,18 +21,12 @@ from __future__ import annotations
 import numpy as np
 
 from ampt_cli.interval import Interval, as_interval, div, gauss_seidel, matmul, matvec, mul, scale, sign, stack
-from ampt_cli.robots import fivebar_equations as eqs
+from ampt_cli.robots.fivebar import equations as eqs
+from ampt_cli.robots.fivebar import point as fp
+from ampt_cli.robots.fivebar.spec import DYN_NAMES, PARAM_NAMES, SPEC
 from ampt_cli.robots.generic import EquationsRobot, box_of
 
 __all__ = ["FiveBar", "PARAM_NAMES", "DYN_NAMES"]
-
-PARAM_NAMES = eqs.PARAM_NAMES
-DYN_NAMES = eqs.DYN_NAMES
-
-
-def _box(bounds: dict, names) -> Interval:
-    return box_of(bounds, names)
-
 
 class FiveBar(EquationsRobot):
     """Interval models of the five-bar, satisfying ``robots.base.RobotModel``.
@@ -52,18 +46,18 @@ class FiveBar(EquationsRobot):
     """
 
     EQUATIONS_MODULE = eqs
+    SPEC = SPEC
 
     def __init__(self, geometry, dynamics, tau_max, working_modes=(1, 1), nominal=None):
         super().__init__()
-        self.params = _box(geometry, PARAM_NAMES)
-        dyn = _box(dynamics, DYN_NAMES)
-        self.dyn_box = dyn
-        self.zz_box = dyn[0:2]
-        self.mp_box = dyn[2]
-        self.fs_box = dyn[3:5]
-        self.off_box = dyn[5:7]
+        self.params = box_of(geometry, PARAM_NAMES)
+        self.dyn_box = box_of(dynamics, DYN_NAMES)
+        self.zz_box = self.dyn_part(self.eq.joint_inertia)
+        self.mp_box = self.dyn_part(self.eq.platform_mass)[0]
+        self.fs_box = self.dyn_part(self.eq.joint_friction)
+        self.off_box = self.dyn_part(self.eq.joint_offset)
         self.zz = 0.5 * (self.zz_box.lo + self.zz_box.hi)
-        self.dyn_point = 0.5 * (dyn.lo + dyn.hi)
+        self.dyn_point = 0.5 * (self.dyn_box.lo + self.dyn_box.hi)
         self.tau_max = float(tau_max[1])
         self.working_modes = tuple(int(w) for w in working_modes)
         nominal = nominal or {n: (0.5 * (a + b), 0.5 * (a + b)) for n, (a, b) in geometry.items()}
@@ -76,13 +70,13 @@ class FiveBar(EquationsRobot):
 
     # -- what only the five-bar has (numpy, on the equations' legs) -----------------------------------
     def _legs(self, x, q, xi):
-        """ui, vi, cos θi, sin θi, l_i1 and x + si d/2 per leg, each ``(..., 2)`` (``fivebar_equations.leg``)."""
+        """ui, vi, cos θi, sin θi, l_i1 and x + si d/2 per leg, each ``(..., 2)`` (``equations.leg``)."""
         xt, qt, xit = self._args(x, q, xi)
         legs = [self.eq.leg(xt, qt, xit, i, None) for i in range(2)]
         return tuple(stack([legs[0][k], legs[1][k]], axis=-1) for k in range(6))
 
     def _bd(self, x, q, xi) -> Interval:
-        """The diagonal of B, ``(..., 2)`` (``fivebar_equations.b_diag``)."""
+        """The diagonal of B, ``(..., 2)`` (``equations.b_diag``)."""
         return self._vec(self.eq.b_diag(*self._args(x, q, xi), None))
 
     def jac_params(self, x, q, xi) -> Interval:
@@ -127,41 +121,25 @@ class FiveBar(EquationsRobot):
         """The platform-side bound of each pose coordinate: the force (N) on x and y."""
         return [force, force]
 
-    def dyn_array(self) -> np.ndarray:
-        """``(2, 7)`` lo / hi of zz1 zz2 mp fs1 fs2 off1 off2, as the compiled hooks take them."""
-        lo = [*self.zz_box.lo, self.mp_box.lo, *self.fs_box.lo, *self.off_box.lo]
-        hi = [*self.zz_box.hi, self.mp_box.hi, *self.fs_box.hi, *self.off_box.hi]
-        return np.array([lo, hi], dtype=np.float64)
-
-    # -- point models (floats; see robots/fivebar_point.py) -------------------
+    # -- point models (floats; robots/fivebar/point.py) -------------------
     def fk_point(self, q, xi, mode):
-        from ampt_cli.robots import fivebar_point as fp
-
         return fp.fk(q, xi, mode)
 
     def mode_gap_point(self, q, xi):
         """Half the distance of the two assembly solutions (m), ``(...)``; 0 past the fold (no solution)."""
-        from ampt_cli.robots import fivebar_point as fp
-
         d = 0.5 * np.linalg.norm(fp.fk(q, xi, 1) - fp.fk(q, xi, -1), axis=-1)
         return np.where(np.isfinite(d), d, 0.0)
 
     def ik_point(self, x, xi, working=None):
-        from ampt_cli.robots import fivebar_point as fp
-
         return fp.ik(x, xi, self.working_modes if working is None else working)
 
     def idm_point(self, x, acc, q, qd, qdd, xi):
-        from ampt_cli.robots import fivebar_point as fp
-
         return fp.idm(x, acc, q, qd, qdd, self.dyn_point, xi)
 
     def type2_field(self, gx, gy, rest=()):
         """sin of the angle between the distal links over a grid (NaN where
         unreachable), nominal geometry: its zero contour is the Type 2 locus.
         ``rest``: the pose coordinates after x, y (the five-bar has none)."""
-        from ampt_cli.robots import fivebar_point as fp
-
         pts = np.stack([np.asarray(gx, float), np.asarray(gy, float)], axis=-1)
         with np.errstate(all="ignore"):
             q = fp.ik(pts, self.nominal, self.working_modes)

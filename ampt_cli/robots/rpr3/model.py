@@ -1,6 +1,6 @@
 """The planar 3-RPR (three actuated prismatic legs) as a ``RobotModel``, from its equations written once.
 
-Equations: ``robots/rpr3_equations.py`` (docs/robot-model.md, "3-RPR");
+Equations: ``robots/rpr3/equations.py`` (docs/robot-model.md, "3-RPR");
 numpy side: ``robots/generic.EquationsRobot``; compiled step:
 ``tracker/generic_hooks.py``.  Pose x = (x, y, φ) (m, m, rad), joints = the
 three leg lengths as read (m), forces in N.  The assembly mode certified is
@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ampt_cli.robots import rpr3_equations as eqs
 from ampt_cli.robots.generic import EquationsRobot, box_of
+from ampt_cli.robots.rpr3 import equations as eqs
+from ampt_cli.robots.rpr3 import point as rp
+from ampt_cli.robots.rpr3.spec import DYN_NAMES, PARAM_NAMES, SPEC
 
 __all__ = ["RPR3", "PARAM_NAMES", "DYN_NAMES"]
-
-PARAM_NAMES = eqs.PARAM_NAMES
-DYN_NAMES = eqs.DYN_NAMES
 
 
 class RPR3(EquationsRobot):
@@ -34,13 +33,15 @@ class RPR3(EquationsRobot):
     """
 
     EQUATIONS_MODULE = eqs
+    SPEC = SPEC
 
     def __init__(self, geometry, dynamics, tau_max, nominal=None, working_modes=()):
         super().__init__()
         self.params = box_of(geometry, PARAM_NAMES)
         self.dyn_box = box_of(dynamics, DYN_NAMES)
         self.tau_max = float(tau_max[1])
-        self.zz = 0.5 * (self.dyn_box.lo[2:5] + self.dyn_box.hi[2:5])  # the joint-side inertias: moving masses
+        ma = self.dyn_part(self.eq.joint_inertia)  # the joint-side inertias: moving masses
+        self.zz = 0.5 * (ma.lo + ma.hi)
         self.dyn_point = 0.5 * (self.dyn_box.lo + self.dyn_box.hi)
         nominal = nominal or {n: (0.5 * (a + b), 0.5 * (a + b)) for n, (a, b) in geometry.items()}
         self.nominal = np.array([0.5 * (nominal[n][0] + nominal[n][1]) for n in PARAM_NAMES])
@@ -48,11 +49,6 @@ class RPR3(EquationsRobot):
         b = self.nominal[6:12].reshape(3, 2)
         # a rotation dφ moves the platform points by |b| dφ: widths in φ weigh the mean platform radius (m/rad)
         self.pose_scale = np.array([1.0, 1.0, float(np.mean(np.hypot(b[:, 0], b[:, 1])))])
-
-    pose_names = ("x", "y", "phi")
-    pose_units = ("m", "m", "rad")
-    joint_unit = "m"  # leg lengths
-    effort_unit = "N"  # actuator forces
 
     @classmethod
     def from_settings(cls, robot) -> "RPR3":
@@ -68,22 +64,14 @@ class RPR3(EquationsRobot):
 
         Its zero contour is the Type 2 locus at that orientation (a conic).
         """
-        from ampt_cli.robots import rpr3_point as rp
-
         return rp.type2_field(gx, gy, float(rest[0]), self.nominal)
 
-    # -- point models (robots/rpr3_point.py) ----------------------------------------------------------
+    # -- point models (robots/rpr3/point.py) ----------------------------------------------------------
     def fk_point(self, q, xi, mode, near=None):
-        from ampt_cli.robots import rpr3_point as rp
-
         return rp.fk_mode(q, xi, mode, near)
 
     def ik_point(self, x, xi, working=None):
-        from ampt_cli.robots import rpr3_point as rp
-
         return rp.ik(x, xi)
 
     def idm_point(self, x, acc, q, qd, qdd, xi):
-        from ampt_cli.robots import rpr3_point as rp
-
         return rp.idm(x, acc, q, qd, qdd, self.dyn_point, xi)

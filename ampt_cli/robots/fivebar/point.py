@@ -4,7 +4,7 @@ Pure numpy functions; every argument may carry leading batch axes that
 broadcast against each other.  Shapes: pose ``x`` and joints ``q`` are
 ``(..., 2)``, ξ is ``(..., 7)`` in the order :data:`XI_NAMES`, the dynamic
 parameters are ``(..., 7)`` in the order :data:`DYN_NAMES`.  The interval
-model (``robots/fivebar.py``) wraps the same formulas.
+model (``robots/fivebar/model.py``) wraps the same formulas.
 
 Conventions (docs/architecture.md): motors at A1 = (−d/2, 0) and
 A2 = (+d/2, 0), s1 = +1, s2 = −1, proximal angle θi = qi + δi,
@@ -68,8 +68,8 @@ __all__ = [
     "null_direction",
 ]
 
-XI_NAMES = ("l11", "l21", "l12", "l22", "d", "delta1", "delta2")
-DYN_NAMES = ("zz1", "zz2", "mp", "fs1", "fs2", "off1", "off2")
+from ampt_cli.robots.fivebar.spec import DYN_NAMES  # noqa: E402 - the layout is the spec's
+from ampt_cli.robots.fivebar.spec import PARAM_NAMES as XI_NAMES  # noqa: E402
 
 DEXTAR_WORKING_MODES = (1, -1)
 """sign(B_11), sign(B_22) of the DexTAR (elbows outward)."""

@@ -12,10 +12,11 @@ vi = y − l_i1 sin θi (s1 = +1, s2 = −1):
           u̇i = ẋ + l_i1 sin θi q̇i,  v̇i = ẏ − l_i1 cos θi q̇i           (FKM2, eq. 7)
     mp ẍ = Jinvᵀ (τ − ZZ q̈ − Fs sign q̇ − Off) ± εw,  Jinv = −B⁻¹A        (eq. 39)
 
-The same operations, in the same order, as ``robots/fivebar.py`` (the
-five-bar's batched model): on the numpy backend these functions give its
-floats.  Written against the uniform interval API of ``interval/ops.py``,
-bound per backend by ``robots/equations.py`` (see ``rpr3_equations.py``).
+Written against the uniform interval API of ``interval/ops.py``, bound per
+backend by ``robots/equations.py`` (see ``robots/rpr3/equations.py``); the
+parameter layout is ``spec.py``'s, and the dynamic parameters are read through
+:func:`platform_mass`, :func:`joint_inertia`, :func:`joint_friction` and
+:func:`joint_offset` only.
 """
 
 from __future__ import annotations
@@ -24,13 +25,11 @@ from __future__ import annotations
 add = sub = mul = div = sqr = sqrt = scale = neg = cos = sin = sign = None
 intersect = hull = sqr_rev = mul_rev = point = make = possibly_zero = lo = hi = None
 
-PARAM_NAMES = ("l11", "l21", "l12", "l22", "d", "delta1", "delta2")
-DYN_NAMES = ("zz1", "zz2", "mp", "fs1", "fs2", "off1", "off2")
-N_POSE = 2
-N_JOINT = 2
+from ampt_cli.robots.fivebar.spec import DYN_NAMES, N_JOINT, N_POSE, PARAM_NAMES  # noqa: E402,F401 - the layout
 EQUATIONS = (
     "joints", "pose_terms", "leg", "lce", "jac_x_rows", "b_diag", "jac_q_dot", "b_times", "lce_sensitivity",
     "fkm2_rhs", "ddm_acc", "ddm_acc_with", "hc4", "near_type1", "b_singular", "in_workspace", "pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple",
+    "platform_mass", "joint_inertia", "joint_friction", "joint_offset",
 )
 """The functions a backend binds (helpers included)."""
 
@@ -136,6 +135,27 @@ def _rhs_leg(x, v, q, qd, xi, i, f):
     return scale(t, -2.0, f)
 
 
+# -- the dynamic layout (DYN_NAMES): the only functions that index ``dyn`` ---------------------------
+def platform_mass(dyn):
+    """The platform's mass per pose coordinate (kg): mp on x and y."""
+    return dyn[2], dyn[2]
+
+
+def joint_inertia(dyn):
+    """The joint-side inertias ZZi (kg·m²)."""
+    return dyn[0], dyn[1]
+
+
+def joint_friction(dyn):
+    """The dry frictions Fs_i (N·m)."""
+    return dyn[3], dyn[4]
+
+
+def joint_offset(dyn):
+    """The effort offsets Off_i (N·m)."""
+    return dyn[5], dyn[6]
+
+
 def ddm_acc(x, q, qd, qdd, tau, xi, dyn, eps, f):
     """ẍ = (1/mp) Jinvᵀ (τ − ZZ q̈ − Fs sign q̇ − Off) ± εw/mp, eq. (39); ``eps``: the bound per coordinate (N)."""
     return ddm_acc_with(jac_x_rows(x, q, xi, f), b_diag(x, q, xi, f), qd, qdd, tau, dyn, eps, f)
@@ -146,14 +166,15 @@ def ddm_acc_with(rows, bd, qd, qdd, tau, dyn, eps, f):
     step has computed for FKM2 already."""
     g0 = div(_effort(qd, qdd, tau, dyn, 0, f), bd[0], f)
     g1 = div(_effort(qd, qdd, tau, dyn, 1, f), bd[1], f)
-    return _acc(rows, g0, g1, eps[0], dyn[2], 0, f), _acc(rows, g0, g1, eps[1], dyn[2], 1, f)
+    mass = platform_mass(dyn)
+    return _acc(rows, g0, g1, eps[0], mass[0], 0, f), _acc(rows, g0, g1, eps[1], mass[1], 1, f)
 
 
 def _effort(qd, qdd, tau, dyn, i, f):
     """τ_i − ZZ_i q̈_i − Fs_i sign(q̇_i) − Off_i."""
-    w = sub(tau[i], mul(dyn[i], qdd[i], f), f)
-    w = sub(w, mul(dyn[3 + i], sign(qd[i]), f), f)
-    return sub(w, dyn[5 + i], f)
+    w = sub(tau[i], mul(joint_inertia(dyn)[i], qdd[i], f), f)
+    w = sub(w, mul(joint_friction(dyn)[i], sign(qd[i]), f), f)
+    return sub(w, joint_offset(dyn)[i], f)
 
 
 def _acc(rows, g0, g1, e, mass, j, f):

@@ -90,9 +90,8 @@ __all__ = [
     "ddm_acc_point",
 ]
 
-XI_NAMES = ("a1x", "a1y", "a2x", "a2y", "a3x", "a3y", "b1x", "b1y", "b2x", "b2y", "b3x", "b3y",
-            "delta1", "delta2", "delta3")
-DYN_NAMES = ("m", "izz", "ma1", "ma2", "ma3", "fs1", "fs2", "fs3", "off1", "off2", "off3")
+from ampt_cli.robots.rpr3.spec import DYN_NAMES  # noqa: E402 - the layout is the spec's
+from ampt_cli.robots.rpr3.spec import PARAM_NAMES as XI_NAMES  # noqa: E402
 
 N_SOLUTIONS = 6
 """Largest number of real forward-kinematics solutions of a 3-RPR."""
