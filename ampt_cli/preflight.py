@@ -23,7 +23,7 @@ from ampt_cli.config import Config
 from ampt_cli.errors import ConfigError
 from ampt_cli.interval import Interval
 
-__all__ = ["check_assemblable", "Preflight", "preflight"]
+__all__ = ["check_assemblable", "check_robot_model", "Preflight", "preflight"]
 
 
 def _latest_origin(cfg: Config, *table: str) -> str:
@@ -64,6 +64,20 @@ def check_assemblable(cfg: Config, robot: Any, x_box: Interval, x_label: str | N
             f"{where}: the box {box} m is out of reach of a leg for every "
             "geometry of robot.geometry (expected a pose box the robot can reach, around its start pose)"
         )
+
+
+def check_robot_model(cfg: Config) -> int:
+    """The configured robot checked on numbers (``robots/check.py``) near the centre of the start box.
+
+    ``ampt config check`` runs it (a plugin's wrong shapes or equations that
+    disagree with its loop closure get one line); returns how many poses were
+    checked.
+    """
+    from ampt_cli.robots import make_robot
+    from ampt_cli.robots.check import check_robot
+
+    pose = [0.5 * (lo + hi) for lo, hi in cfg.initial.pose]
+    return check_robot(cfg.robot.kind, make_robot(cfg.robot), pose)
 
 
 @dataclass(frozen=True)

@@ -53,12 +53,15 @@ def check(
 
     With --log, also everything `ampt track LOG` checks before tracking: the
     log's overlay, the recording itself (format, columns, units, sampling) and
-    the tracker's inputs.  Exit status 0 when valid; otherwise one line on
-    stderr and 2.
+    the tracker's inputs.  The robot itself is checked on numbers near the
+    start pose: its members' shapes, and its equations against finite
+    differences of its loop closure (a plugin's bugs, robots/check.py).  Exit
+    status 0 when valid; otherwise one line on stderr and 2.
     """
-    from ampt_cli.preflight import preflight
+    from ampt_cli.preflight import check_robot_model, preflight
 
     checked = preflight(file, log, with_var(parse_overrides(overrides), var))  # what `track` refuses
+    points = check_robot_model(checked.config)
     result = ConfigCheck(checked.config)
     if as_json:
         typer.echo(json.dumps({**result.to_dict(), **checked.to_dict()}, indent=2, ensure_ascii=False))
@@ -70,6 +73,8 @@ def check(
         typer.echo(f"log {rec['log']}: {rec['format']}, {rec['samples']} samples at {rec['period'] * 1000:g} ms{gaps}")
         for w in checked.recording.warnings:
             typer.echo(f"warning: {w}", err=True)
+    typer.echo(f"robot {checked.config.robot.kind}: shapes and derivatives agree with its loop closure at {points} "
+               "poses near the start box")
     typer.echo("configuration is valid" + (" for this log" if rec else ""))
 
 

@@ -29,7 +29,7 @@ from typing import Any
 from ampt_cli.errors import RobotPluginError
 from ampt_cli.robots.spec import JOINT_KINDS, RobotSpec
 
-__all__ = ["GROUP", "BUILTIN", "kinds", "spec", "specs", "robot_class", "make_robot", "ROBOTS",
+__all__ = ["GROUP", "BUILTIN", "kinds", "describe", "spec", "specs", "robot_class", "make_robot", "ROBOTS",
            "EQUATION_FUNCTIONS", "MODEL_MEMBERS", "reset"]
 
 GROUP = "ampt.robots"
@@ -90,13 +90,14 @@ def kinds() -> tuple[str, ...]:
     return tuple(_points())
 
 
-def _where(kind: str) -> str:
-    value, dist = _points()[kind]
+def describe(kind: str) -> str:
+    """``robot plugin 'kind' (ampt.robots entry point kind = 'module:SPEC' of its-distribution)``: who is wrong."""
+    value, dist = _points().get(kind, ("?", "no distribution"))
     return f"robot plugin {kind!r} ({GROUP} entry point {kind} = {value!r} of {dist})"
 
 
 def _fail(kind: str, what: str) -> RobotPluginError:
-    return RobotPluginError(f"{_where(kind)}: {what}")
+    return RobotPluginError(f"{describe(kind)}: {what}")
 
 
 def _import(kind: str, value: str, what: str) -> Any:
