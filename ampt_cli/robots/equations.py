@@ -9,6 +9,8 @@ globals re-bound to one backend's API:
 * ``"numpy"``: ``interval/ops.py``, the batched core: the functions run on
   :class:`~ampt_cli.interval.Interval` batches (the reference the generic
   tracker uses through ``robots/generic.py``);
+* ``"float"``: ``robots/float_ops.py``, plain float64 (numpy arrays that
+  broadcast): the equations as a point model (``robots/float_model.py``);
 * ``"numba"``: ``interval/jit_ops.py``, the scalar compiled primitives: each
   copy is compiled with numba (disk cache), intervals being ``(lo, hi)``
   tuples, for the compiled step (``tracker/generic_hooks.py``).  Each is
@@ -62,6 +64,8 @@ def bind(module: types.ModuleType, backend: str) -> types.SimpleNamespace:
         from ampt_cli.interval import ops as api
     elif backend == "numba":
         from ampt_cli.interval import jit_ops as api
+    elif backend == "float":
+        from ampt_cli.robots import float_ops as api
     else:
         raise ValueError(f"unknown backend {backend!r}")
     g = dict(vars(module))
