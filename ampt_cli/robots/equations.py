@@ -1,6 +1,6 @@
 """Robot equations written once, bound to a backend: numpy batches or compiled numba code.
 
-A robot's equations module (``robots/rpr3_equations.py``) holds plain Python
+A robot's equations module (``robots/rpr3/equations.py``) holds plain Python
 functions that call the uniform interval API (``interval/ops.py``:
 ``add(a, b, f)``, ``mul``, ``cos``, ...) through module-level names, and lists
 them in ``EQUATIONS``.  :func:`bind` copies every listed function with its
@@ -9,6 +9,8 @@ globals re-bound to one backend's API (``interval/rebind.py``):
 * ``"numpy"``: ``interval/ops.py``, the batched core: the functions run on
   :class:`~ampt_cli.interval.Interval` batches (the reference the generic
   tracker uses through ``robots/generic.py``);
+* ``"float"``: ``robots/float_ops.py``, plain float64 (numpy arrays that
+  broadcast): the equations as a point model (``robots/float_model.py``);
 * ``"numba"``: ``interval/jit_ops.py``, the scalar compiled primitives: each
   copy is compiled with numba (disk cache), intervals being ``(lo, hi)``
   tuples, for the compiled step (``tracker/generic_hooks.py``).  Each is
@@ -28,11 +30,31 @@ import types
 
 from ampt_cli.interval.rebind import rebind_all
 
-__all__ = ["bind"]
+__all__ = ["bind", "robot_suffix"]
 
 _BOUND: dict[tuple[str, str], types.SimpleNamespace] = {}
-_INLINE = frozenset({"pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple"})
+_INLINE = frozenset({"pose_tuple", "joint_tuple", "param_tuple", "dyn_tuple",
+                     "platform_mass", "joint_inertia", "joint_friction", "joint_offset"})
 """The compiled functions inlined into their callers by numba (the others are left to LLVM's inliner)."""
+
+
+def robot_suffix(module: types.ModuleType) -> str:
+    """The name of a robot's compiled functions (``lce__fivebar``): its package, from its equations module's name.
+
+    ``ampt_cli.robots.fivebar.equations`` -> ``fivebar``; a plugin's
+    ``acme.delta.equations`` -> ``acme_delta`` (unique per module, so two
+    robots' cache entries never collide); a flat ``x.rpr3mutant_equations``
+    -> ``rpr3mutant``.
+    """
+    parts = module.__name__.split(".")
+    if parts[-1] == "equations":
+        parts = parts[:-1]
+    else:
+        parts[-1] = parts[-1].removesuffix("_equations")
+        parts = parts[-1:]
+    if parts[:2] == ["ampt_cli", "robots"]:
+        parts = parts[2:]
+    return "_".join(parts)
 
 
 def bind(module: types.ModuleType, backend: str) -> types.SimpleNamespace:
@@ -44,11 +66,13 @@ def bind(module: types.ModuleType, backend: str) -> types.SimpleNamespace:
         from ampt_cli.interval import ops as api
     elif backend == "numba":
         from ampt_cli.interval import jit_ops as api
+    elif backend == "float":
+        from ampt_cli.robots import float_ops as api
     else:
         raise ValueError(f"unknown backend {backend!r}")
     g = dict(vars(module))
     g.update({name: getattr(api, name) for name in api.__all__})
-    suffix = module.__name__.rsplit(".", 1)[-1].replace("_equations", "")
+    suffix = robot_suffix(module)
     functions = {n: v for n, v in vars(module).items()
                  if isinstance(v, types.FunctionType) and v.__module__ == module.__name__}
     if backend == "numba":

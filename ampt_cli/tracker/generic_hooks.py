@@ -566,7 +566,7 @@ def build_hooks(equations):
     from ampt_cli.interval import jit_ops, rebind
     from ampt_cli.interval.rebind import rebind_all
     from ampt_cli.robots import equations as equations_binder
-    from ampt_cli.robots.equations import bind
+    from ampt_cli.robots.equations import bind, robot_suffix
 
     key = equations.__name__
     if key in _BUILT:
@@ -581,7 +581,7 @@ def build_hooks(equations):
              j_add=J.add, j_sub=J.sub, j_mul=J.mul, j_mul_point=J.mul_point, j_mul_rev=J.mul_rev,
              j_intersect=J.intersect, j_mid=J.mid, j_inflate=J.inflate, j_interior=J.interior, j_sqr=J.sqr,
              j_up=J.up, j_point_inverse2=J.point_inverse2)
-    suffix = key.rsplit(".", 1)[-1].replace("_equations", "")
+    suffix = robot_suffix(equations)
     # the helpers are inlined into the hooks at numba's level, so that LLVM sees one function per hook
     # (the work arrays stay local and the equations' shared terms are computed once): measured 1.3-1.4x
     # faster (bench/track.py), for a longer first compile
