@@ -66,6 +66,9 @@ class RobotSpec:
     singular_point : callable or None
         ``singular_point(nominal)`` -> a Type 2 pose worth showing (``ampt config
         check``) from the nominal values by name, or None.
+    compile_estimate_s : float
+        About how long a first compile of its kernels takes, for the message
+        that says a compile is under way (``tracker/warmup.py``).
     """
 
     kind: str
@@ -88,6 +91,7 @@ class RobotSpec:
     log_columns: tuple[str, ...] = ()
     workspace_problem: Callable[[Mapping[str, Any]], str | None] | None = None
     singular_point: Callable[[Mapping[str, float]], list[float] | None] | None = None
+    compile_estimate_s: float = 60.0
 
     @property
     def n_pose(self) -> int:

@@ -18,16 +18,7 @@ from ampt_cli.tracker.compiled import compiled_kernels, warm_up
 from ampt_cli.tracker.jit_cache import cache_folder, cached
 from ampt_cli.tracker.run import TrackOptions
 
-__all__ = ["warm_robots", "load_kernels", "KernelLoad", "ROBOT_KINDS"]
-
-ROBOT_KINDS = ("fivebar", "3rpr")
-"""The config keys (``[robot] kind``) of the robots with compiled kernels."""
-ROBOT_LABELS = {"fivebar": "five-bar", "rpr3": "3-RPR"}
-"""The robot's name in messages, by the suffix of its compiled functions."""
-COMPILE_ESTIMATE_S = {"fivebar": 40, "rpr3": 55}
-"""A compile from an empty cache on the 2-core development machine, idle (bench/README.md: 40 and 53 s),
-for the message.  Kept here, not beside the kernels: a change to their sources
-flushes numba's cache."""
+__all__ = ["warm_robots", "load_kernels", "KernelLoad"]
 
 
 def placeholder_robot(kind: str):
@@ -79,11 +70,11 @@ def load_kernels(robot, options, parallel: bool = False, notice=None) -> KernelL
     if parallel:
         entries.append(kern["track_chunk_parallel"])
     cold = not cached(entries)
-    suffix = _suffix(hooks)
-    label = ROBOT_LABELS.get(suffix, suffix)
+    spec = getattr(robot, "SPEC", None)  # the label and the compile estimate come from the robot's spec
+    label = spec.label if spec is not None else _suffix(hooks)
     where = cache_folder(kern["track_entry"])
     if cold and notice is not None:
-        notice.start(label, COMPILE_ESTIMATE_S.get(suffix, 60))
+        notice.start(label, spec.compile_estimate_s if spec is not None else 60.0)
     ok = False
     try:
         warm_up(robot, options, parallel=parallel)
