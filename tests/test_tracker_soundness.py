@@ -82,6 +82,11 @@ def _track(robot: str, log: Path, taus, backend="fused"):
     rec = read_recording(log, cfg.log, cfg.sampling, cfg.encoder)
     specs = [prepare_run(rec, cfg, model, name=f"{log.stem}@{t}", tau_percent=t) for t in taus]
     options = dataclasses.replace(TrackOptions.from_settings(cfg.tracker, model.param_names), backend=backend)
+    if backend == "numpy":
+        # the reference runs the configured pass only: a refinement pass is the same tracker with finer branches
+        # (compiled == numpy with branches: test_geometry_branches.py; refinement sound: test_refine.py), and on an
+        # undecided bounce it cost the reference 100 s of CI for rows that are not kept
+        options = dataclasses.replace(options, refine_passes=0)
     return track_batch(model, specs, options)
 
 
