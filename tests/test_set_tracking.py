@@ -35,6 +35,9 @@ def _runs(log: Path, taus, rules: UnionRules | None = None, backend="auto", extr
     rec = read_recording(log, cfg.log, cfg.sampling, cfg.encoder)
     specs = [prepare_run(rec, cfg, robot, name=f"{log.stem}@{t}", tau_percent=t) for t in taus]
     options = TrackOptions.from_settings(cfg.tracker, robot.param_names)
+    # the rules of one pass: refinement (which tracks an undecided run again with finer branches) has its own
+    # tests (test_refine.py); on the numpy reference it cost an undecided bounce 2-3 minutes of CI
+    opts.setdefault("refine_passes", 0)
     options = dataclasses.replace(options, backend=backend, **({"rules": rules} if rules else {}), **opts)
     return robot, specs, options
 
