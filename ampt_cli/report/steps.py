@@ -15,6 +15,7 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 
+from ampt_cli.refused_imports import refused
 from ampt_cli.report.atomic import atomic_path
 
 __all__ = ["StepWriter", "STEP_COLUMNS", "BOX_COLUMNS", "step_columns", "box_columns", "read_steps", "read_boxes"]
@@ -79,23 +80,8 @@ def _arrow_without_pandas() -> None:
     required (``to_pandas``), so one array built while ``pandas`` cannot be
     imported is enough.  Nothing is done when pandas is loaded already.
     """
-    if "pandas" in sys.modules:
-        return
-    sys.meta_path.insert(0, _NoPandas)  # import pandas -> ImportError, for this one array
-    try:
+    with refused("pandas", "to build ampt's tables"):
         pa.array([0.0])
-    finally:
-        sys.meta_path.remove(_NoPandas)
-
-
-class _NoPandas:
-    """A meta-path finder that refuses pandas (see :func:`_arrow_without_pandas`)."""
-
-    @staticmethod
-    def find_spec(name, path=None, target=None):
-        if name == "pandas" or name.startswith("pandas."):
-            raise ImportError("pandas is not needed to build ampt's tables")
-        return None
 
 
 class _Restart(Exception):

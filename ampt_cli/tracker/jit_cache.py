@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import sys
 from collections.abc import Callable
 from pathlib import Path
+
+from ampt_cli.refused_imports import refused
 
 __all__ = ["flush_stale", "cached", "cache_folder", "without_scipy"]
 
@@ -71,16 +72,6 @@ def cache_folder(dispatcher) -> str:
         return "(no disk cache)"
 
 
-class _NoScipy:
-    """A meta-path finder that refuses scipy (see :func:`without_scipy`)."""
-
-    @staticmethod
-    def find_spec(name, path=None, target=None):
-        if name == "scipy" or name.startswith("scipy."):
-            raise ImportError("scipy is not needed to load ampt's kernels")
-        return None
-
-
 def without_scipy(load: Callable) -> Callable:
     """Run ``load`` (the loading or compiling of kernels) with scipy refused, unless it is imported already.
 
@@ -96,12 +87,7 @@ def without_scipy(load: Callable) -> Callable:
 
     @functools.wraps(load)
     def wrapper(*args, **kwargs):
-        if "scipy" in sys.modules:
+        with refused("scipy", "to load ampt's kernels"):
             return load(*args, **kwargs)
-        sys.meta_path.insert(0, _NoScipy)
-        try:
-            return load(*args, **kwargs)
-        finally:
-            sys.meta_path.remove(_NoScipy)
 
     return wrapper
