@@ -37,14 +37,15 @@ from ampt_cli.tracker.verdict import LAST_STEP_REASONS
 __all__ = ["undecided_at_the_end", "refined_options", "refine"]
 
 CONCLUSIVE = ("success", "empty")
-# why a run that reached its last step is not a success (verdict.end_of_run); a run stopped before (a box
-# too wide, out of the workspace, a step not proved) is not tracked again
-_AT_THE_END = LAST_STEP_REASONS
 
 
 def undecided_at_the_end(outcome) -> bool:
-    """Whether a run reached its last step without a certificate."""
-    return outcome.verdict == "diverged" and outcome.reason.startswith(_AT_THE_END)
+    """Whether a run reached its last step without a certificate (``verdict.end_of_run``'s reasons).
+
+    A run stopped before (a box too wide, out of the workspace, a step not
+    proved) is not tracked again.
+    """
+    return outcome.verdict == "diverged" and outcome.reason.startswith(LAST_STEP_REASONS)
 
 
 def refined_options(options, p: int):
@@ -75,14 +76,13 @@ def refine(robot, runs, options, outcomes, track_once: Callable, on_steps, progr
         won = [(i, out) for i, out in zip(todo, trial) if out.verdict in CONCLUSIVE]
         if need_rows and won:
             index = [i for i, _ in won]
-            for i in index:
-                if on_restart is not None:
-                    on_restart(i)
+            for i in index if on_restart is not None else ():
+                on_restart(i)
             sink = None if on_steps is None else (lambda j, rows: on_steps(index[j], rows))
             again = track_once(robot, [runs[i] for i in index], finer, sink, progress, keep_rows, keep_boxes)
             won = list(zip(index, again))
+        what = {"pass": p, "geometry_branches": {robot.param_names[k]: n for k, n in finer.geometry_branches.items()},
+                "max_boxes": finer.rules.max_boxes}
         for i, out in won:
-            out.refine_pass = p
-            out.refined_branches = {robot.param_names[k]: n for k, n in finer.geometry_branches.items()}
-            out.refined_boxes = finer.rules.max_boxes
+            out.refinement = dict(what)
             outcomes[i] = out

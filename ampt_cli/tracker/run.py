@@ -75,8 +75,8 @@ class TrackOptions:
     # geometry branches (set tracking): parameter index -> parts of the geometry box, each part one
     # branch whose boxes keep it for the whole run; empty: none (union.py, "Geometry branches")
     geometry_branches: dict[int, int] = field(default_factory=dict)
-    # re-runs, each with the geometry branches cut twice as fine, of the runs that end with both modes
-    # consistent (tracker/refine.py; 0: none)
+    # re-runs, each with the geometry branches cut twice as fine, of the runs that reach their last step
+    # undecided (tracker/refine.py; 0: none)
     refine_passes: int = 0
 
     @classmethod
@@ -204,8 +204,8 @@ def track_batch(
     tracking, the one-box loop below) are the reference.  The baselines
     (``vmax``, ``amax``) always run the one-box numpy loop.
 
-    With ``options.refine_passes`` the runs that end with both modes
-    consistent are tracked again with finer geometry branches
+    With ``options.refine_passes`` the runs that reach their last step
+    undecided are tracked again with finer geometry branches
     (``tracker/refine.py``); ``on_restart(run_index)`` is told before such a
     run's rows are made again, so that a sink can drop the ones it has.
     """

@@ -86,10 +86,14 @@ class RunOutcome:
     boxes_max: int = 1  # most boxes held at once (set tracking)
     refutations: list[dict[str, Any]] = field(default_factory=list)  # boxes dropped: step, time, mode, cause
     branches: list[dict[str, Any]] = field(default_factory=list)  # the boxes left at the last step, by mode
-    # the refinement pass that gave this result (tracker/refine.py; 0: the configuration as written)
-    refine_pass: int = 0
-    refined_branches: dict[str, int] = field(default_factory=dict)  # its geometry branches, by parameter
-    refined_boxes: int = 0  # its max_boxes
+    # the refinement pass that gave this result (tracker/refine.py): its number, geometry branches by
+    # parameter and max_boxes, as summary.json has it; None: the configuration as written
+    refinement: dict[str, Any] | None = None
+
+    @property
+    def refine_pass(self) -> int:
+        """The refinement pass that gave this result (0: the configuration as written)."""
+        return self.refinement["pass"] if self.refinement else 0
 
     def refuted(self, step: int, time: float, cause: str, mode: int, boxes: int) -> None:
         """Record that ``boxes`` boxes of mode ``mode`` were refuted by ``cause`` at ``step``."""
@@ -199,6 +203,5 @@ class RunOutcome:
             "boxes_max": self.boxes_max,
             "refutations": self.refutations,
             "branches": self.branches,
-            "refinement": ({"pass": self.refine_pass, "geometry_branches": self.refined_branches,
-                            "max_boxes": self.refined_boxes} if self.refine_pass else None),
+            "refinement": self.refinement,
         }
